@@ -1,0 +1,81 @@
+"""Command line: `python -m solver run CONFIG.yaml --out OUT.nc [--set key.sub=value ...] [--resume]`,
+`python -m solver draw CONFIG.yaml --out geometry.png`."""
+import argparse
+import logging
+import sys
+
+from .config import COMMON, ConfigError, load
+
+EXIT_CONFIG, EXIT_BLOWUP = 2, 3
+
+
+def _describe(tree, prefix=""):
+    lines = []
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            lines += _describe(v, prefix + k + ".")
+        else:
+            lines.append(f"  {prefix + k:28s} {v.desc} (default {v.default!r}; {v.range_text()})")
+    return lines
+
+
+def parser():
+    from .scenes import SCENES
+    keys = "\n".join(_describe(COMMON))
+    scenes = "\n".join(f"scene.type = {name}:\n" + "\n".join(_describe(m.SCHEMA, "scene."))
+                       for name, m in SCENES.items())
+    p = argparse.ArgumentParser(prog="python -m solver", formatter_class=argparse.RawDescriptionHelpFormatter,
+                                description="heartpump immersed-boundary solver",
+                                epilog="config keys:\n" + keys + "\n\n" + scenes)
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run one simulation and write a NetCDF file",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog="config keys:\n" + keys)
+    r.add_argument("config", help="YAML config file")
+    r.add_argument("--out", required=True, help="output NetCDF path (written atomically at the end)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY.SUB=VALUE",
+                   help="override a config key (value parsed as YAML); repeatable")
+    r.add_argument("--resume", action="store_true", help="continue from OUT.nc.ckpt.npz if it exists")
+    r.add_argument("--log", default=None, help="also write the log to this file")
+    d = sub.add_parser("draw", help="draw the scene geometry")
+    d.add_argument("config")
+    d.add_argument("--out", required=True, help="PNG/PDF path")
+    d.add_argument("--set", action="append", default=[], metavar="KEY.SUB=VALUE")
+    return p
+
+
+def setup_logging(logfile=None):
+    handlers = [logging.StreamHandler(sys.stderr)]
+    if logfile:
+        handlers.append(logging.FileHandler(logfile))
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s", handlers=handlers,
+                        force=True)
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    setup_logging(getattr(args, "log", None))
+    try:
+        cfg = load(args.config, args.set)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_CONFIG
+    except (OSError, ValueError) as e:
+        print(f"error: config {args.config}: {e}", file=sys.stderr)
+        return EXIT_CONFIG
+    if args.command == "draw":
+        from .draw import draw
+        draw(cfg, args.out)
+        return 0
+    from .run import run
+    from .timestep import BlowUp
+    try:
+        run(cfg, args.out, resume=args.resume)
+    except BlowUp as e:
+        logging.getLogger("solver").error("%s", e)
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_BLOWUP
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,197 @@
+"""Config schema, defaults and validation. Every error names the key and the allowed range."""
+import copy
+import json
+import math
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """Invalid configuration; `errors` lists one message per offending key."""
+
+    def __init__(self, errors):
+        self.errors = list(errors)
+        super().__init__("invalid config:\n  " + "\n  ".join(self.errors))
+
+
+class Spec:
+    """A leaf of the schema: type ('number', 'integer', 'bool', 'string', 'list', 'number_or_auto'),
+    default, allowed range [lo, hi] (open ends with lo_open/hi_open) or choices, description, units."""
+
+    def __init__(self, type, default, desc="", lo=None, hi=None, lo_open=False, hi_open=False,
+                 choices=None, units="1"):
+        self.type, self.default, self.desc = type, default, desc
+        self.lo, self.hi, self.lo_open, self.hi_open = lo, hi, lo_open, hi_open
+        self.choices, self.units = choices, units
+
+    def range_text(self):
+        if self.choices is not None:
+            return "one of " + ", ".join(map(str, self.choices))
+        lo = "-inf" if self.lo is None else repr(self.lo)
+        hi = "inf" if self.hi is None else repr(self.hi)
+        text = ("(" if self.lo_open else "[") + lo + ", " + hi + (")" if self.hi_open else "]")
+        return ("'auto' or a number in " + text) if self.type == "number_or_auto" else text
+
+    def check(self, key, value):
+        t = self.type
+        if t == "number_or_auto" and value == "auto":
+            return value
+        if t in ("number", "number_or_auto"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                return _err(key, f"must be a number in {self.range_text()} (got {value!r}; "
+                                 "write floats as 1.0e-5, YAML reads 1e-5 as a string)")
+            value = float(value)
+            if not math.isfinite(value):
+                return _err(key, f"must be finite (got {value!r})")
+        elif t == "integer":
+            if isinstance(value, bool) or not isinstance(value, int):
+                if isinstance(value, float) and value.is_integer():
+                    value = int(value)
+                else:
+                    return _err(key, f"must be an integer in {self.range_text()} (got {value!r})")
+        elif t == "bool":
+            if not isinstance(value, bool):
+                return _err(key, f"must be true or false (got {value!r})")
+            return value
+        elif t == "string":
+            if not isinstance(value, str):
+                return _err(key, f"must be a string, {self.range_text()} (got {value!r})")
+        elif t == "list":
+            if not isinstance(value, (list, tuple)):
+                return _err(key, f"must be a list, items {self.range_text()} (got {value!r})")
+            bad = [v for v in value if self.choices is not None and v not in self.choices]
+            if bad:
+                return _err(key, f"items must be {self.range_text()} (got {bad!r})")
+            return list(value)
+        if self.choices is not None:
+            if value not in self.choices:
+                return _err(key, f"must be {self.range_text()} (got {value!r})")
+            return value
+        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
+            return _err(key, f"must be in {self.range_text()} (got {value!r})")
+        if self.hi is not None and (value > self.hi or (self.hi_open and value == self.hi)):
+            return _err(key, f"must be in {self.range_text()} (got {value!r})")
+        return value
+
+
+class _Bad:
+    def __init__(self, msg):
+        self.msg = msg
+
+
+def _err(key, msg):
+    return _Bad(f"{key}: {msg}")
+
+
+COMMON = {
+    "grid": {
+        "n": Spec("integer", 128, "grid points per side (N×N periodic grid)", lo=8, hi=4096),
+        "length": Spec("number", 1.0, "side of the periodic square box", lo=0, lo_open=True, units="L"),
+    },
+    "fluid": {
+        "rho": Spec("number", 1.0, "fluid density", lo=0, lo_open=True, units="M L-2"),
+        "mu": Spec("number", 0.01, "dynamic viscosity (the racetrack derives it from womersley)",
+                   lo=0, lo_open=True, units="M T-1"),
+        "kernel": Spec("string", "cosine", "regularised delta kernel", choices=["cosine", "peskin4"]),
+    },
+    "time": {
+        "dt": Spec("number_or_auto", "auto", "time step; 'auto' = safety × min(explicit limits)",
+                   lo=0, lo_open=True, units="T"),
+        "t_end": Spec("number", 1.0, "end time (racetrack: maximum number of beats)", lo=0, lo_open=True,
+                      units="T"),
+        "cfl": Spec("number", 0.5, "advective CFL number |u|Δt/h allowed by dt: auto", lo=0, hi=1,
+                    lo_open=True),
+        "safety": Spec("number", 0.7, "safety factor on the structural limits", lo=0, hi=1, lo_open=True),
+        "u_scale": Spec("number_or_auto", "auto", "velocity scale for the CFL part of dt: auto", lo=0,
+                        lo_open=True, units="L T-1"),
+        "checkpoint_every": Spec("number", 0.0, "wall seconds between checkpoints (0 = off)", lo=0,
+                                 units="s"),
+        "log_every": Spec("number", 5.0, "wall seconds between progress lines", lo=0, lo_open=True,
+                          units="s"),
+    },
+    "output": {
+        "every": Spec("integer", 10, "steps between scalar diagnostics", lo=1),
+        "fields": Spec("list", [], "grid fields to store", choices=["u", "v", "p", "omega"]),
+        "fields_every": Spec("integer", 1000, "steps between stored fields", lo=1),
+        "markers": Spec("bool", False, "store Lagrangian positions"),
+        "markers_every": Spec("integer", 1000, "steps between stored marker positions", lo=1),
+    },
+}
+
+
+def defaults(tree):
+    return {k: defaults(v) if isinstance(v, dict) else copy.deepcopy(v.default) for k, v in tree.items()}
+
+
+def validate_tree(tree, data, prefix, errors):
+    """Validate `data` against schema `tree`; fill defaults; collect errors."""
+    out = {}
+    if not isinstance(data, dict):
+        errors.append(f"{prefix.rstrip('.')}: must be a mapping (got {data!r})")
+        return defaults(tree)
+    for key in data:
+        if key not in tree:
+            errors.append(f"{prefix}{key}: unknown key; allowed keys: {', '.join(sorted(tree))}")
+    for key, spec in tree.items():
+        if isinstance(spec, dict):
+            out[key] = validate_tree(spec, data.get(key, {}), f"{prefix}{key}.", errors)
+        elif key in data:
+            v = spec.check(prefix + key, data[key])
+            if isinstance(v, _Bad):
+                errors.append(v.msg)
+                out[key] = copy.deepcopy(spec.default)
+            else:
+                out[key] = v
+        else:
+            out[key] = copy.deepcopy(spec.default)
+    return out
+
+
+def resolve(raw):
+    """Validated, default-filled config dict, or ConfigError naming every bad key."""
+    from .scenes import SCENES
+    errors = []
+    if not isinstance(raw, dict):
+        raise ConfigError([f"config: must be a mapping (got {type(raw).__name__})"])
+    scene = raw.get("scene")
+    if not isinstance(scene, dict) or "type" not in scene:
+        raise ConfigError(["scene.type: required; one of " + ", ".join(sorted(SCENES))])
+    stype = scene["type"]
+    if stype not in SCENES:
+        raise ConfigError([f"scene.type: must be one of {', '.join(sorted(SCENES))} (got {stype!r})"])
+    module = SCENES[stype]
+    tree = dict(COMMON)
+    tree["scene"] = dict(module.SCHEMA, type=Spec("string", stype, "scene", choices=sorted(SCENES)))
+    cfg = validate_tree(tree, raw, "", errors)
+    if not errors and hasattr(module, "check"):
+        errors.extend(module.check(cfg))
+    if errors:
+        raise ConfigError(errors)
+    return cfg
+
+
+def set_key(raw, dotted, value):
+    """Apply one --set key.sub=value override (value parsed as YAML)."""
+    keys = dotted.split(".")
+    node = raw
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+        if not isinstance(node, dict):
+            raise ConfigError([f"{dotted}: {k} is not a section"])
+    node[keys[-1]] = yaml.safe_load(value) if isinstance(value, str) else value
+    return raw
+
+
+def load(path, overrides=()):
+    with open(path) as fh:
+        raw = yaml.safe_load(fh) or {}
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError([f"--set {item!r}: expected key.sub=value"])
+        k, v = item.split("=", 1)
+        set_key(raw, k.strip(), v)
+    return resolve(raw)
+
+
+def to_json(cfg):
+    return json.dumps(cfg, sort_keys=True)

@@ -1,0 +1,106 @@
+"""Regularised delta kernels (registry by name) and numba spreading / interpolation over Lagrangian points.
+
+Both kernels have support |r| < 2 (4×4 stencil). Spreading takes node forces F_k (force density × ds) and
+adds f(x) = Σ_k F_k δ_h(x − X_k); interpolation is U_k = Σ_x u(x) δ_h(x − X_k) h², its adjoint."""
+import math
+
+import numpy as np
+from numba import njit
+
+KERNELS = {"cosine": 0, "peskin4": 1}
+
+
+def kernel_id(name):
+    if name not in KERNELS:
+        raise ValueError(f"unknown delta kernel {name!r}; choose one of {sorted(KERNELS)}")
+    return KERNELS[name]
+
+
+@njit(cache=True, fastmath=True)
+def phi(r, kid):
+    a = abs(r)
+    if a >= 2.0:
+        return 0.0
+    if kid == 0:
+        return 0.25 * (1.0 + math.cos(0.5 * math.pi * r))
+    if a <= 1.0:
+        return (3.0 - 2.0 * a + math.sqrt(1.0 + 4.0 * a - 4.0 * a * a)) * 0.125
+    return (5.0 - 2.0 * a - math.sqrt(-7.0 + 12.0 * a - 4.0 * a * a)) * 0.125
+
+
+def phi_numpy(r, name):
+    """Vectorised kernel for tests and plots."""
+    kid = kernel_id(name)
+    return np.array([phi(float(x), kid) for x in np.ravel(r)]).reshape(np.shape(r))
+
+
+@njit(cache=True, fastmath=True)
+def _weights(xk, h, n, kid, idx, w):
+    s = xk / h
+    i0 = int(math.floor(s)) - 1
+    for m in range(4):
+        i = i0 + m
+        w[m] = phi(s - i, kid)
+        idx[m] = i % n
+
+
+@njit(cache=True, fastmath=True)
+def spread(X, F, fx, fy, h, kid):
+    """fx, fy += Σ_k F_k δ_h(x − X_k) (adds; caller zeroes)."""
+    n = fx.shape[0]
+    inv_h2 = 1.0 / (h * h)
+    ix = np.empty(4, np.int64)
+    iy = np.empty(4, np.int64)
+    wx = np.empty(4)
+    wy = np.empty(4)
+    for k in range(X.shape[0]):
+        _weights(X[k, 0], h, n, kid, ix, wx)
+        _weights(X[k, 1], h, n, kid, iy, wy)
+        gx = F[k, 0] * inv_h2
+        gy = F[k, 1] * inv_h2
+        for b in range(4):
+            j = iy[b]
+            for a in range(4):
+                i = ix[a]
+                ww = wx[a] * wy[b]
+                fx[j, i] += gx * ww
+                fy[j, i] += gy * ww
+
+
+@njit(cache=True, fastmath=True)
+def interpolate(u, v, X, U, kid, h):
+    """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h)."""
+    n = u.shape[0]
+    ix = np.empty(4, np.int64)
+    iy = np.empty(4, np.int64)
+    wx = np.empty(4)
+    wy = np.empty(4)
+    for k in range(X.shape[0]):
+        _weights(X[k, 0], h, n, kid, ix, wx)
+        _weights(X[k, 1], h, n, kid, iy, wy)
+        su = 0.0
+        sv = 0.0
+        for b in range(4):
+            j = iy[b]
+            for a in range(4):
+                i = ix[a]
+                ww = wx[a] * wy[b]
+                su += u[j, i] * ww
+                sv += v[j, i] * ww
+        U[k, 0] = su
+        U[k, 1] = sv
+
+
+@njit(cache=True, fastmath=True)
+def zero_footprint(X, fx, fy, h):
+    """Zero the 4×4 footprint of every point (cheaper than zeroing the grid when points are few)."""
+    n = fx.shape[0]
+    for k in range(X.shape[0]):
+        i0 = int(math.floor(X[k, 0] / h)) - 1
+        j0 = int(math.floor(X[k, 1] / h)) - 1
+        for b in range(4):
+            j = (j0 + b) % n
+            for a in range(4):
+                i = (i0 + a) % n
+                fx[j, i] = 0.0
+                fy[j, i] = 0.0

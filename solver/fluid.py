@@ -1,0 +1,172 @@
+"""Periodic incompressible Navier-Stokes: Peskin (2002) midpoint scheme, skew-symmetric advection,
+spectral projection with the centred-difference symbols. 8 real FFTs per step: û is kept in spectral space."""
+import numpy as np
+from numba import njit, prange
+
+from .grid import FFTPlans
+
+
+@njit(cache=True, fastmath=True)
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
+    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)]; returns max |u|_∞ over both components."""
+    n = u.shape[0]
+    c = 0.5 / (2.0 * h)
+    umax = 0.0
+    for j in range(n):
+        jm = j - 1 if j > 0 else n - 1
+        jp = j + 1 if j < n - 1 else 0
+        for i in range(n):
+            im = i - 1 if i > 0 else n - 1
+            ip = i + 1 if i < n - 1 else 0
+            uc = u[j, i]
+            vc = v[j, i]
+            ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
+            ve, vw, vn, vs = v[j, ip], v[j, im], v[jp, i], v[jm, i]
+            nx = c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
+            ny = c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
+            if has_force:
+                rx[j, i] = fx[j, i] * inv_rho - nx
+                ry[j, i] = fy[j, i] * inv_rho - ny
+            else:
+                rx[j, i] = -nx
+                ry[j, i] = -ny
+            a = abs(uc)
+            b = abs(vc)
+            if a > umax:
+                umax = a
+            if b > umax:
+                umax = b
+    return umax
+
+
+@njit(cache=True, fastmath=True)
+def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lap, unproj, inv_d2, half_dt, nu, scale):
+    """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L); also writes û½·scale into the inverse-FFT buffer."""
+    ny, nx = sx.shape
+    for j in range(ny):
+        for i in range(nx):
+            wx = uh[0, j, i] + half_dt * rh[0, j, i]
+            wy = uh[1, j, i] + half_dt * rh[1, j, i]
+            if not unproj[j, i]:
+                a, b = sx[j, i], sy[j, i]
+                q = (a * wx + b * wy) * inv_d2[j, i]
+                wx -= a * q
+                wy -= b * q
+            d = 1.0 / (1.0 - half_dt * nu * lap[j, i])
+            wx *= d
+            wy *= d
+            out_uh[0, j, i] = wx
+            out_uh[1, j, i] = wy
+            out_inv[0, j, i] = wx * scale
+            out_inv[1, j, i] = wy * scale
+
+
+@njit(cache=True, fastmath=True)
+def spectral_full(uh, rh, out_inv, ph, store_p, sx, sy, lap, unproj, inv_d2, dt, nu, rho, scale):
+    """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; pressure p̂ from the projection."""
+    ny, nx = sx.shape
+    for j in range(ny):
+        for i in range(nx):
+            e = 0.5 * dt * nu * lap[j, i]
+            wx = (1.0 + e) * uh[0, j, i] + dt * rh[0, j, i]
+            wy = (1.0 + e) * uh[1, j, i] + dt * rh[1, j, i]
+            if not unproj[j, i]:
+                a, b = sx[j, i], sy[j, i]
+                q = (a * wx + b * wy) * inv_d2[j, i]
+                wx -= a * q
+                wy -= b * q
+                if store_p:
+                    ph[j, i] = -1j * rho * q / dt
+            elif store_p:
+                ph[j, i] = 0.0
+            d = 1.0 / (1.0 - e)
+            wx *= d
+            wy *= d
+            uh[0, j, i] = wx
+            uh[1, j, i] = wy
+            out_inv[0, j, i] = wx * scale
+            out_inv[1, j, i] = wy * scale
+
+
+class Fluid:
+    """Fluid state (û in spectral space, u in physical space) and the two half-steps of the scheme."""
+
+    def __init__(self, grid, rho, mu, store_pressure=False):
+        self.grid, self.rho, self.mu = grid, float(rho), float(mu)
+        self.nu = self.mu / self.rho
+        self.u = grid.real_array(2)          # uⁿ (physical)
+        self.u_half = grid.real_array(2)     # u½ (physical)
+        self.uh = grid.spectral_array(2)     # ûⁿ (unnormalised r2c of uⁿ)
+        self.uh_half = grid.spectral_array(2)
+        self._r = grid.real_array(2)         # real FFT input buffers (right-hand sides)
+        self._c = grid.spectral_array(2)     # spectral FFT buffers
+        self.ph = grid.spectral_array()
+        self.store_pressure = store_pressure
+        self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half})
+        self._scale = 1.0 / grid.n**2
+        self._nof = np.zeros((1, 1))
+        self.max_u = 0.0
+
+    def set_velocity(self, u, v):
+        self.u[0], self.u[1] = u, v
+        self._r[0], self._r[1] = u, v
+        for i in range(2):
+            self.plans.forward(i)
+        self.uh[...] = self._c
+
+    def _rhs(self, vel, force):
+        has_f = force is not None
+        fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
+        umax = advection_rhs(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], self.grid.h)
+        self.plans.forward(0)
+        self.plans.forward(1)
+        return umax
+
+    def half_step(self, dt, force=None):
+        """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
+        g = self.grid
+        self.max_u = self._rhs(self.u, force)
+        spectral_half(self.uh, self._c, self.uh_half, self._c, g.dx_sym, g.dy_sym, g.lap_sym,
+                      g.unprojected, g.inv_d2, 0.5 * dt, self.nu, self._scale)
+        self.plans.inverse("u_half", 0)
+        self.plans.inverse("u_half", 1)
+
+    def full_step(self, dt, force=None):
+        """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
+        g = self.grid
+        self._rhs(self.u_half, force)
+        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.dx_sym, g.dy_sym,
+                      g.lap_sym, g.unprojected, g.inv_d2, dt, self.nu, self.rho, self._scale)
+        self.plans.inverse("u", 0)
+        self.plans.inverse("u", 1)
+
+    def step(self, dt, force=None):
+        self.half_step(dt, force)
+        self.full_step(dt, force)
+
+    def pressure(self):
+        """Pressure of the last full step on the grid (requires store_pressure)."""
+        return np.fft.irfft2(self.ph, s=self.grid.shape)
+
+    def vorticity(self):
+        u, v, h = self.u[0], self.u[1], self.grid.h
+        return ((np.roll(v, -1, 1) - np.roll(v, 1, 1)) - (np.roll(u, -1, 0) - np.roll(u, 1, 0))) / (2 * h)
+
+    def fft_time_probe(self, repeats=50):
+        """Median seconds of the 8 real FFTs of one step (4 r2c + 4 c2r), each execute timed alone."""
+        import time
+        samples = []
+        for _ in range(repeats):
+            total = 0.0
+            for k in range(2):
+                for i in range(2):
+                    t0 = time.perf_counter()
+                    self.plans.forward(i)
+                    total += time.perf_counter() - t0
+                self._c[...] = self.uh * self._scale
+                for i in range(2):
+                    t0 = time.perf_counter()
+                    self.plans.inverse("u_half", i)
+                    total += time.perf_counter() - t0
+            samples.append(total)
+        return float(np.median(samples))

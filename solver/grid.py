@@ -1,0 +1,71 @@
+"""Periodic uniform grid, discrete Fourier symbols and pyFFTW plans (built once)."""
+import numpy as np
+import pyfftw
+
+pyfftw.interfaces.cache.enable()
+
+
+class Grid:
+    """N×N collocated periodic grid of side `length`; nodes at x_i = i·h."""
+
+    def __init__(self, n, length=1.0):
+        self.n = int(n)
+        self.length = float(length)
+        self.h = self.length / self.n
+        self.x = np.arange(self.n) * self.h
+        kx = np.arange(self.n // 2 + 1)
+        ky = np.fft.fftfreq(self.n, 1.0 / self.n)
+        # Fourier symbols of the centred difference D0 and the 5-point Laplacian L_h, on the r2c half-plane
+        self.dx_sym = np.sin(2 * np.pi * kx / self.n)[None, :] / self.h * np.ones((self.n, 1))
+        self.dy_sym = np.sin(2 * np.pi * ky / self.n)[:, None] / self.h * np.ones((1, kx.size))
+        self.lap_sym = -(4.0 / self.h**2) * (np.sin(np.pi * kx / self.n)[None, :] ** 2
+                                             + np.sin(np.pi * ky / self.n)[:, None] ** 2)
+        d2 = self.dx_sym**2 + self.dy_sym**2
+        self.unprojected = d2 < 1e-12 * self.h**-2   # k in {0, N/2}: D0 vanishes, left unprojected
+        self.inv_d2 = np.where(self.unprojected, 0.0, 1.0 / np.where(self.unprojected, 1.0, d2))
+
+    @property
+    def shape(self):
+        return (self.n, self.n)
+
+    @property
+    def spectral_shape(self):
+        return (self.n, self.n // 2 + 1)
+
+    def real_array(self, components=None):
+        shape = self.shape if components is None else (components,) + self.shape
+        a = pyfftw.empty_aligned(shape, dtype="float64")
+        a[...] = 0.0
+        return a
+
+    def spectral_array(self, components=None):
+        shape = self.spectral_shape if components is None else (components,) + self.spectral_shape
+        a = pyfftw.empty_aligned(shape, dtype="complex128")
+        a[...] = 0.0
+        return a
+
+
+class FFTPlans:
+    """r2c / c2r plans bound to fixed buffers. `forward(i)` transforms real[i] -> spec[i];
+    `inverse(i, out)` transforms spec[i] -> out[i] (out is one of the registered targets).
+    Unnormalised (FFTW convention): the caller folds 1/N^2 into its spectral update."""
+
+    def __init__(self, grid, real, spec, targets, flags=("FFTW_MEASURE",), threads=1):
+        self.grid = grid
+        self.real, self.spec = real, spec
+        self._fwd = [pyfftw.FFTW(real[i], spec[i], axes=(0, 1), direction="FFTW_FORWARD",
+                                 flags=flags, threads=threads) for i in range(real.shape[0])]
+        self._inv = {}
+        for name, out in targets.items():
+            self._inv[name] = [pyfftw.FFTW(spec[i], out[i], axes=(0, 1), direction="FFTW_BACKWARD",
+                                           flags=flags + ("FFTW_DESTROY_INPUT",), threads=threads)
+                               for i in range(out.shape[0])]
+        self.count = 0
+
+    def forward(self, i):
+        self._fwd[i].execute()
+        self.count += 1
+
+    def inverse(self, name, i):
+        self._inv[name][i].execute()
+        self.count += 1

@@ -1,0 +1,111 @@
+"""Models: state + `step(Δt)`. FluidModel (no structure), IBModel (fluid + immersed structure)."""
+import numpy as np
+
+from . import delta
+from .fluid import Fluid
+from .grid import Grid
+from .timestep import structural_limits
+
+
+class FluidModel:
+    """Navier-Stokes alone: no structure, no spreading, no force array."""
+
+    def __init__(self, grid, rho, mu, store_pressure=False):
+        self.grid = grid
+        self.fluid = Fluid(grid, rho, mu, store_pressure)
+        self.t, self.steps = 0.0, 0
+
+    def step(self, dt):
+        self.fluid.step(dt)
+        self.t += dt
+        self.steps += 1
+
+    @property
+    def max_u(self):
+        return self.fluid.max_u
+
+    def finite(self):
+        return bool(np.isfinite(self.fluid.max_u))
+
+    def dt_limits(self):
+        return {}
+
+    def state(self):
+        return {"uh": self.fluid.uh.copy(), "u": self.fluid.u.copy(), "t": self.t, "steps": self.steps}
+
+    def load_state(self, s):
+        self.fluid.uh[...] = s["uh"]
+        self.fluid.u[...] = s["u"]
+        self.t, self.steps = float(s["t"]), int(s["steps"])
+
+
+class IBModel(FluidModel):
+    """Immersed boundary on the periodic fluid (Peskin 2002 §7):
+    X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  u½, uⁿ⁺¹ from the fluid half and full steps;
+    Xⁿ⁺¹ = Xⁿ + Δt·J(X½)u½. `drivers` (e.g. the FHN muscles) run before the forces each step."""
+
+    def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False):
+        super().__init__(grid, rho, mu, store_pressure)
+        self.structure, self.forces, self.drivers = structure, list(forces), list(drivers)
+        self.kid = delta.kernel_id(kernel)
+        nb = structure.nb
+        self.X = structure.X                       # live positions (shared with the structure)
+        self.X_half = self.X.copy()
+        self._X_spread = self.X.copy()             # where the force was spread last (footprint to clear)
+        self.U = np.zeros((nb, 2))
+        self.F = np.zeros((nb, 2))
+        self.f = grid.real_array(2)
+
+    def compute_forces(self, X, t):
+        self.F[...] = 0.0
+        for m in self.forces:
+            m.add(X, t, self.F)
+        return self.F
+
+    def step(self, dt):
+        g, fl, h = self.grid, self.fluid, self.grid.h
+        delta.interpolate(fl.u[0], fl.u[1], self.X, self.U, self.kid, h)
+        np.multiply(self.U, 0.5 * dt, out=self.X_half)
+        self.X_half += self.X
+        t_half = self.t + 0.5 * dt
+        for d in self.drivers:
+            d(self, t_half, dt)
+        self.compute_forces(self.X_half, t_half)
+        delta.zero_footprint(self._X_spread, self.f[0], self.f[1], h)
+        delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid)
+        self._X_spread[...] = self.X_half
+        fl.half_step(dt, self.f)
+        delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h)
+        self.X += dt * self.U
+        fl.full_step(dt, self.f)
+        self.t += dt
+        self.steps += 1
+
+    def finite(self):
+        return bool(np.isfinite(self.fluid.max_u) and np.isfinite(self.X[0, 0]) and np.all(np.isfinite(self.X)))
+
+    def dt_limits(self):
+        return structural_limits(self.forces, self.structure.nb, self.fluid.rho, self.grid.h, self.structure.ds)
+
+    def state(self):
+        s = super().state()
+        s.update(X=self.X.copy(), X_spread=self._X_spread.copy(), f=self.f.copy())
+        for k, d in enumerate(self.drivers):
+            if hasattr(d, "state"):
+                for key, val in d.state().items():
+                    s[f"driver{k}_{key}"] = val
+        return s
+
+    def load_state(self, s):
+        super().load_state(s)
+        self.X[...] = s["X"]
+        self._X_spread[...] = s["X_spread"]
+        self.f[...] = s["f"]
+        for k, d in enumerate(self.drivers):
+            if hasattr(d, "load_state"):
+                pre = f"driver{k}_"
+                d.load_state({key[len(pre):]: v for key, v in s.items() if key.startswith(pre)})
+
+
+def make_grid(cfg):
+    return Grid(cfg["grid"]["n"], cfg["grid"]["length"])

@@ -1,0 +1,54 @@
+"""Scene registry: each scene module declares SCHEMA (its `scene.*` keys), optional check(cfg), and
+build(cfg) -> Scene. A scene builds only the parts it declares."""
+import numpy as np
+
+from . import ellipse, fhn_cable, racetrack, taylor_green
+from ..simulation import Recorder
+
+SCENES = {"taylor_green": taylor_green, "ellipse": ellipse, "fhn_cable": fhn_cable, "racetrack": racetrack}
+
+
+class Scene:
+    """What a run needs: the model, its recorders and their extra coordinates, stop rules, derived attributes."""
+
+    def __init__(self, model, title, recorders=(), coords=None, stop_rules=(), u_scale=None, period=None,
+                 finish=None, static=None):
+        self.model, self.title = model, title
+        self.recorders, self.coords = list(recorders), dict(coords or {})
+        self.stop_rules, self.u_scale, self.period = list(stop_rules), u_scale, period
+        self.finish = finish or (lambda sim: {})
+        self.static = static or {}
+
+
+FIELD_META = {"u": ("velocity_x", "L T-1", "x velocity"), "v": ("velocity_y", "L T-1", "y velocity"),
+              "p": ("pressure", "M T-2", "pressure"), "omega": ("vorticity", "T-1", "vorticity")}
+
+
+def add_output_recorders(scene, cfg):
+    """Field and marker recorders requested by `output` (only for models with a fluid / a structure)."""
+    out, m = cfg["output"], scene.model
+    fields = [f for f in out["fields"]]
+    if fields and hasattr(m, "fluid"):
+        g = m.grid
+
+        def sample(model):
+            fl, res = model.fluid, {}
+            for f in fields:
+                res[f] = {"u": lambda: fl.u[0], "v": lambda: fl.u[1], "p": fl.pressure,
+                          "omega": fl.vorticity}[f]()
+            return res
+        if "p" in fields:
+            m.fluid.store_pressure = True
+        meta = {f: (("y", "x"), FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
+        scene.recorders.append(Recorder("field_time", out["fields_every"], sample, meta))
+        scene.coords["x"] = (g.x, {"units": "L", "long_name": "x coordinate of grid nodes"})
+        scene.coords["y"] = (g.x.copy(), {"units": "L", "long_name": "y coordinate of grid nodes"})
+    if out["markers"] and hasattr(m, "structure"):
+        st = m.structure
+        meta = {"X": (("point",), "L", "Lagrangian x position"), "Y": (("point",), "L", "Lagrangian y position")}
+        scene.recorders.append(Recorder("marker_time", out["markers_every"],
+                                        lambda model: {"X": model.X[:, 0], "Y": model.X[:, 1]}, meta))
+        scene.coords["point"] = (np.arange(st.nb), {"units": "1", "long_name": "Lagrangian point index"})
+        scene.static["group"] = (("point",), np.array([st.group_names[g] for g in st.group_of_point]),
+                                 {"units": "1", "long_name": "structure group of each point"})
+    return scene

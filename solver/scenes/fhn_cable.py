@@ -1,0 +1,3 @@
+SCHEMA = {}
+def build(cfg):
+    raise NotImplementedError

@@ -1,0 +1,34 @@
+"""Taylor-Green vortex on the periodic box: fluid only, no structure built. Exact solution for checks."""
+import numpy as np
+
+from ..config import Spec
+from ..model import FluidModel, make_grid
+from ..simulation import Recorder
+
+SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_open=True, units="L T-1")}
+
+
+def exact(grid, amplitude, nu, t):
+    k = 2 * np.pi / grid.length
+    X, Y = np.meshgrid(grid.x, grid.x)
+    F = amplitude * np.exp(-2 * nu * k * k * t)
+    return np.sin(k * X) * np.cos(k * Y) * F, -np.cos(k * X) * np.sin(k * Y) * F
+
+
+def build(cfg):
+    from . import Scene
+    grid = make_grid(cfg)
+    fl = cfg["fluid"]
+    model = FluidModel(grid, fl["rho"], fl["mu"])
+    A, nu = cfg["scene"]["amplitude"], fl["mu"] / fl["rho"]
+    model.fluid.set_velocity(*exact(grid, A, nu, 0.0))
+
+    def sample(m):
+        ue, ve = exact(grid, A, nu, m.t)
+        u, v = m.fluid.u
+        return {"error_linf": max(np.abs(u - ue).max(), np.abs(v - ve).max()),
+                "kinetic_energy": 0.5 * fl["rho"] * np.sum(u * u + v * v) * grid.h**2}
+    meta = {"error_linf": ((), "L T-1", "max-norm velocity error against the exact Taylor-Green solution"),
+            "kinetic_energy": ((), "M L2 T-2", "kinetic energy of the box")}
+    rec = Recorder("time", cfg["output"]["every"], sample, meta)
+    return Scene(model, "Taylor-Green vortex", [rec], u_scale=A)

@@ -1,0 +1,150 @@
+"""Simulation: the clock, stop rules, scheduled callbacks (recorders), guard, progress and checkpoints
+around a model that only knows `step(Δt)`."""
+import logging
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+from .timestep import check_state
+
+log = logging.getLogger("solver")
+
+
+class Recorder:
+    """Callback sampling `sample(model) -> {name: value}` every `every` steps onto time dimension `dim`."""
+
+    def __init__(self, dim, every, sample, meta):
+        self.dim, self.every, self.sample, self.meta = dim, int(every), sample, meta
+        self.t, self.data = [], {k: [] for k in meta}
+
+    def __call__(self, model):
+        self.t.append(model.t)
+        for k, v in self.sample(model).items():
+            self.data[k].append(np.array(v, dtype=float, copy=True))
+
+    def state(self):
+        return {"t": np.array(self.t), **{k: np.array(v) for k, v in self.data.items()}}
+
+    def load_state(self, s):
+        self.t = list(s["t"])
+        self.data = {k: list(s[k]) for k in self.meta}
+
+
+class Simulation:
+    """Runs `model` with a fixed dt until `n_steps` or a stop rule says so.
+    stop_rules: callables(sim) -> str | None (a reason string stops the run after the current step)."""
+
+    def __init__(self, model, dt, n_steps, recorders=(), stop_rules=(), binding="", log_every=5.0,
+                 checkpoint=None, checkpoint_every=0.0, u_runaway=None, label="run", beat_period=None):
+        self.model, self.dt, self.n_steps = model, float(dt), int(n_steps)
+        self.recorders, self.stop_rules = list(recorders), list(stop_rules)
+        self.binding, self.log_every, self.label = binding, log_every, label
+        self.checkpoint, self.checkpoint_every = checkpoint, checkpoint_every
+        h = model.grid.h
+        self.u_runaway = u_runaway if u_runaway else 1.0 / self.dt * h  # |u| giving CFL 1
+        self.max_cfl = 0.0
+        self.beat_period = beat_period
+        self.stop_reason = None
+        self.wall = 0.0
+
+    def _guard(self):
+        m = self.model
+        cfl = m.max_u * self.dt / m.grid.h
+        if math.isfinite(cfl):
+            self.max_cfl = max(self.max_cfl, cfl)
+        check_state(m.steps, m.t, m.max_u, self.dt, m.grid.h, self.binding,
+                    m.finite() if (m.steps % 10 == 0 or not math.isfinite(cfl)) else True,
+                    self.u_runaway * 10)
+
+    def run(self):
+        m = self.model
+        start_steps = m.steps
+        t0 = last_log = last_ckpt = time.perf_counter()
+        bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+            bar = tqdm(total=self.n_steps, initial=m.steps, disable=None, desc=self.label)
+        if m.steps == 0:
+            for r in self.recorders:
+                r(m)
+        while m.steps < self.n_steps and self.stop_reason is None:
+            m.step(self.dt)
+            self._guard()
+            for r in self.recorders:
+                if m.steps % r.every == 0:
+                    r(m)
+            for rule in self.stop_rules:
+                reason = rule(self)
+                if reason:
+                    self.stop_reason = reason
+            now = time.perf_counter()
+            if bar is not None:
+                bar.update(1)
+            if now - last_log >= self.log_every:
+                self._progress(now - t0, m.steps - start_steps)
+                last_log = now
+            if self.checkpoint and self.checkpoint_every > 0 and now - last_ckpt >= self.checkpoint_every:
+                self.checkpoint.save(self)
+                last_ckpt = now
+        if bar is not None:
+            bar.close()
+        self.wall += time.perf_counter() - t0
+        self.steps_run = m.steps - start_steps
+        if self.stop_reason is None:
+            self.stop_reason = "t_end reached"
+        log.info("%s: done after %d steps (t = %.5g), %.2f s wall, %.3f ms/step; stop: %s", self.label,
+                 m.steps, m.t, self.wall, 1e3 * self.wall / max(self.steps_run, 1), self.stop_reason)
+        return self
+
+    def _progress(self, elapsed, done):
+        m = self.model
+        rate = done / elapsed if elapsed > 0 else 0.0
+        eta = (self.n_steps - m.steps) / rate if rate > 0 else float("inf")
+        beats = f", beats {m.t / self.beat_period:.2f}" if self.beat_period else ""
+        log.info("%s: step %d/%d, t = %.5g%s, %.0f steps/s, ETA %.0f s (upper bound), max CFL %.3f",
+                 self.label, m.steps, self.n_steps, m.t, beats, rate, eta, self.max_cfl)
+
+    def state(self):
+        s = {"sim_max_cfl": self.max_cfl, "sim_wall": self.wall}
+        for k, r in enumerate(self.recorders):
+            for key, v in r.state().items():
+                s[f"rec{k}_{key}"] = v
+        return s
+
+    def load_state(self, s):
+        self.max_cfl = float(s["sim_max_cfl"])
+        self.wall = float(s["sim_wall"])
+        for k, r in enumerate(self.recorders):
+            pre = f"rec{k}_"
+            r.load_state({key[len(pre):]: v for key, v in s.items() if key.startswith(pre)})
+
+
+class Checkpoint:
+    """Model + simulation state in one .npz, written atomically next to the output."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def save(self, sim):
+        state = {**sim.model.state(), **sim.state()}
+        tmp = self.path + f".tmp-{os.getpid()}.npz"
+        np.savez(tmp, **state)
+        os.replace(tmp, self.path)
+        log.info("checkpoint at step %d -> %s", sim.model.steps, self.path)
+
+    def exists(self):
+        return os.path.exists(self.path)
+
+    def load(self, sim):
+        with np.load(self.path, allow_pickle=False) as z:
+            s = {k: z[k] for k in z.files}
+        sim.model.load_state(s)
+        sim.load_state(s)
+        log.info("resumed from %s at step %d (t = %.5g)", self.path, sim.model.steps, sim.model.t)
+
+    def remove(self):
+        if os.path.exists(self.path):
+            os.remove(self.path)

@@ -1,0 +1,74 @@
+"""dt policy: the explicit limits of the scheme (numerics.md) and the guard that names what broke.
+
+Structural limit: Δt ≤ C·√(ρ h ds / λ), λ the largest Gershgorin row sum of the structure's stiffness
+matrix at one point (node force per displacement). C = 3.2 is the measured tether constant (Δt ≈ 3.2√(ρh/κ)
+with node stiffness κ·ds); springs and beams use the same form through their own λ, which is conservative
+(the delta kernel filters the highest Lagrangian modes). Advective limit: Δt ≤ cfl·h/|u|."""
+import logging
+import math
+
+import numpy as np
+
+log = logging.getLogger("solver")
+C_STRUCT = 3.2
+
+
+class BlowUp(RuntimeError):
+    """The run went unstable; the message names step, time, max |u|, CFL and the likely cause."""
+
+
+def structural_limits(forces, nb, rho, h, ds):
+    """{model name: Δt limit of that model alone, '_combined': limit of their sum at the worst point}."""
+    if not forces:
+        return {}
+    out, total = {}, np.zeros(nb)
+    for m in forces:
+        s = m.node_stiffness(nb)
+        total += s
+        if s.max() > 0:
+            out[m.name] = C_STRUCT * math.sqrt(rho * h * ds / s.max())
+    if total.max() > 0:
+        out["_combined"] = C_STRUCT * math.sqrt(rho * h * ds / total.max())
+    return out
+
+
+def choose_dt(time_cfg, limits, h, u_scale):
+    """(dt, binding limit name, dict of limits) for dt: auto or a fixed dt (warned if above the estimate)."""
+    lim = {k: v for k, v in limits.items()}
+    if u_scale and u_scale > 0:
+        lim["advective_cfl"] = time_cfg["cfl"] * h / u_scale
+    struct = {k: v for k, v in lim.items() if k != "advective_cfl" and not k.startswith("_")}
+    candidates = {}
+    if "_combined" in lim:
+        candidates["structure(" + min(struct, key=struct.get) + ")"] = time_cfg["safety"] * lim["_combined"]
+    if "advective_cfl" in lim:
+        candidates["advective_cfl"] = lim["advective_cfl"]
+    estimate = min(candidates.values()) if candidates else None
+    binding = min(candidates, key=candidates.get) if candidates else "none"
+    if time_cfg["dt"] == "auto":
+        if estimate is None:
+            raise ValueError("time.dt: 'auto' needs a structure or a velocity scale; give a number")
+        log.info("dt auto = %.4g (binding limit: %s; limits: %s)", estimate, binding,
+                 ", ".join(f"{k}={v:.3g}" for k, v in lim.items()))
+        return estimate, binding, lim
+    dt = float(time_cfg["dt"])
+    if estimate is not None and dt > estimate:
+        log.warning("time.dt = %.4g exceeds the explicit-limit estimate %.4g (%s): expect instability",
+                    dt, estimate, binding)
+    return dt, "fixed", lim
+
+
+def check_state(step, t, max_u, dt, h, binding, finite, u_runaway):
+    """Raise BlowUp when the state is non-finite, CFL > 1 or |u| ran away."""
+    cfl = max_u * dt / h if math.isfinite(max_u) else math.inf
+    why = None
+    if not finite or not math.isfinite(max_u):
+        why = "non-finite velocity or positions (NaN/Inf)"
+    elif cfl > 1.0:
+        why = f"CFL {cfl:.3g} > 1"
+    elif max_u > u_runaway:
+        why = f"runaway velocity (max |u| {max_u:.3g} > {u_runaway:.3g})"
+    if why:
+        raise BlowUp(f"blow-up at step {step}, t = {t:.6g}: {why}; max |u| = {max_u:.4g}, CFL = {cfl:.3g}, "
+                     f"dt = {dt:.4g}. Likely cause: time step above the {binding} stability limit "
+                     "(lower time.dt or use dt: auto / a smaller time.safety)")
