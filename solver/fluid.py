@@ -6,53 +6,56 @@ from numba import njit, prange
 from .grid import FFTPlans
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
+    uc = u[j, i]
+    vc = v[j, i]
+    ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
+    ve, vw, vn, vs = v[j, ip], v[j, im], v[jp, i], v[jm, i]
+    nx = c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
+    ny = c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
+    if has_force:
+        rx[j, i] = fx[j, i] * inv_rho - nx
+        ry[j, i] = fy[j, i] * inv_rho - ny
+    else:
+        rx[j, i] = -nx
+        ry[j, i] = -ny
+    return max(abs(uc), abs(vc))
+
+
 @njit(cache=True, fastmath=True)
 def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
-    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)]; returns max |u|_∞ over both components."""
+    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic); returns max |u|_∞ of both components."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
     umax = 0.0
     for j in range(n):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
-        for i in range(n):
-            im = i - 1 if i > 0 else n - 1
-            ip = i + 1 if i < n - 1 else 0
-            uc = u[j, i]
-            vc = v[j, i]
-            ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
-            ve, vw, vn, vs = v[j, ip], v[j, im], v[jp, i], v[jm, i]
-            nx = c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
-            ny = c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
-            if has_force:
-                rx[j, i] = fx[j, i] * inv_rho - nx
-                ry[j, i] = fy[j, i] * inv_rho - ny
-            else:
-                rx[j, i] = -nx
-                ry[j, i] = -ny
-            a = abs(uc)
-            b = abs(vc)
-            if a > umax:
-                umax = a
-            if b > umax:
-                umax = b
+        umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, 0, n - 1, 1))
+        for i in range(1, n - 1):
+            umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, i - 1, i + 1))
+        umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, n - 1, n - 2, 0))
     return umax
 
 
 @njit(cache=True, fastmath=True)
-def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lap, unproj, inv_d2, half_dt, nu, scale):
-    """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L); also writes û½·scale into the inverse-FFT buffer."""
-    ny, nx = sx.shape
+def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lx, ly, half_dt, nu, scale):
+    """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L); also writes û½·scale into the inverse-FFT buffer.
+    sx, sy: 1D symbols of D0 (sin(2πk/N)/h), lx, ly: of the 1D second differences (L = lx + ly)."""
+    ny, nx = uh.shape[1], uh.shape[2]
     for j in range(ny):
+        b = sy[j]
         for i in range(nx):
+            a = sx[i]
             wx = uh[0, j, i] + half_dt * rh[0, j, i]
             wy = uh[1, j, i] + half_dt * rh[1, j, i]
-            if not unproj[j, i]:
-                a, b = sx[j, i], sy[j, i]
-                q = (a * wx + b * wy) * inv_d2[j, i]
+            d2 = a * a + b * b
+            if d2 > 0.0:            # k in {0, N/2} on both axes: left unprojected
+                q = (a * wx + b * wy) / d2
                 wx -= a * q
                 wy -= b * q
-            d = 1.0 / (1.0 - half_dt * nu * lap[j, i])
+            d = 1.0 / (1.0 - half_dt * nu * (lx[i] + ly[j]))
             wx *= d
             wy *= d
             out_uh[0, j, i] = wx
@@ -62,17 +65,19 @@ def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lap, unproj, inv_d2, half_dt,
 
 
 @njit(cache=True, fastmath=True)
-def spectral_full(uh, rh, out_inv, ph, store_p, sx, sy, lap, unproj, inv_d2, dt, nu, rho, scale):
+def spectral_full(uh, rh, out_inv, ph, store_p, sx, sy, lx, ly, dt, nu, rho, scale):
     """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; pressure p̂ from the projection."""
-    ny, nx = sx.shape
+    ny, nx = uh.shape[1], uh.shape[2]
     for j in range(ny):
+        b = sy[j]
         for i in range(nx):
-            e = 0.5 * dt * nu * lap[j, i]
+            a = sx[i]
+            e = 0.5 * dt * nu * (lx[i] + ly[j])
             wx = (1.0 + e) * uh[0, j, i] + dt * rh[0, j, i]
             wy = (1.0 + e) * uh[1, j, i] + dt * rh[1, j, i]
-            if not unproj[j, i]:
-                a, b = sx[j, i], sy[j, i]
-                q = (a * wx + b * wy) * inv_d2[j, i]
+            d2 = a * a + b * b
+            if d2 > 0.0:
+                q = (a * wx + b * wy) / d2
                 wx -= a * q
                 wy -= b * q
                 if store_p:
@@ -126,8 +131,8 @@ class Fluid:
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self.max_u = self._rhs(self.u, force)
-        spectral_half(self.uh, self._c, self.uh_half, self._c, g.dx_sym, g.dy_sym, g.lap_sym,
-                      g.unprojected, g.inv_d2, 0.5 * dt, self.nu, self._scale)
+        spectral_half(self.uh, self._c, self.uh_half, self._c, g.sx, g.sy, g.lx, g.ly, 0.5 * dt, self.nu,
+                      self._scale)
         self.plans.inverse("u_half", 0)
         self.plans.inverse("u_half", 1)
 
@@ -135,8 +140,8 @@ class Fluid:
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
         g = self.grid
         self._rhs(self.u_half, force)
-        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.dx_sym, g.dy_sym,
-                      g.lap_sym, g.unprojected, g.inv_d2, dt, self.nu, self.rho, self._scale)
+        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.sx, g.sy, g.lx, g.ly, dt,
+                      self.nu, self.rho, self._scale)
         self.plans.inverse("u", 0)
         self.plans.inverse("u", 1)
 

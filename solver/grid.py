@@ -15,14 +15,14 @@ class Grid:
         self.x = np.arange(self.n) * self.h
         kx = np.arange(self.n // 2 + 1)
         ky = np.fft.fftfreq(self.n, 1.0 / self.n)
-        # Fourier symbols of the centred difference D0 and the 5-point Laplacian L_h, on the r2c half-plane
-        self.dx_sym = np.sin(2 * np.pi * kx / self.n)[None, :] / self.h * np.ones((self.n, 1))
-        self.dy_sym = np.sin(2 * np.pi * ky / self.n)[:, None] / self.h * np.ones((1, kx.size))
-        self.lap_sym = -(4.0 / self.h**2) * (np.sin(np.pi * kx / self.n)[None, :] ** 2
-                                             + np.sin(np.pi * ky / self.n)[:, None] ** 2)
-        d2 = self.dx_sym**2 + self.dy_sym**2
-        self.unprojected = d2 < 1e-12 * self.h**-2   # k in {0, N/2}: D0 vanishes, left unprojected
-        self.inv_d2 = np.where(self.unprojected, 0.0, 1.0 / np.where(self.unprojected, 1.0, d2))
+        # 1D Fourier symbols on the r2c half-plane: D0 -> i·sin(2πk/N)/h, 1D second difference -> lx, ly
+        self.sx = np.sin(2 * np.pi * kx / self.n) / self.h
+        self.sy = np.sin(2 * np.pi * ky / self.n) / self.h
+        self.lx = -(4.0 / self.h**2) * np.sin(np.pi * kx / self.n) ** 2
+        self.ly = -(4.0 / self.h**2) * np.sin(np.pi * ky / self.n) ** 2
+        # exact zeros where sin(2πk/N) vanishes (k = 0, N/2)
+        self.sx[np.abs(self.sx) < 1e-12 / self.h] = 0.0
+        self.sy[np.abs(self.sy) < 1e-12 / self.h] = 0.0
 
     @property
     def shape(self):

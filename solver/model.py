@@ -4,7 +4,7 @@ import numpy as np
 from . import delta
 from .fluid import Fluid
 from .grid import Grid
-from .timestep import structural_limits
+from .timestep import check_state, structural_limits
 
 
 class FluidModel:
@@ -26,6 +26,15 @@ class FluidModel:
 
     def finite(self):
         return bool(np.isfinite(self.fluid.max_u))
+
+    def guard(self, dt, binding, u_runaway=None):
+        """Raise timestep.BlowUp on NaN/Inf, CFL > 1 or runaway |u|; return the step's CFL number."""
+        h, mu = self.grid.h, self.max_u
+        cfl = mu * dt / h if np.isfinite(mu) else np.inf
+        full = self.steps % 10 == 0 or not np.isfinite(cfl) or cfl > 1
+        check_state(self.steps, self.t, mu, dt, h, binding, self.finite() if full else True,
+                    u_runaway if u_runaway else 2.0 * h / dt)
+        return cfl
 
     def dt_limits(self):
         return {}
@@ -80,6 +89,11 @@ class IBModel(FluidModel):
         fl.full_step(dt, self.f)
         self.t += dt
         self.steps += 1
+
+    def set_dt(self, dt):
+        for d in self.drivers:
+            if hasattr(d, "set_dt"):
+                d.set_dt(dt)
 
     def finite(self):
         return bool(np.isfinite(self.fluid.max_u) and np.isfinite(self.X[0, 0]) and np.all(np.isfinite(self.X)))

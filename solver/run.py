@@ -20,7 +20,8 @@ def prepare(cfg, out=None):
     scene = add_output_recorders(module.build(cfg), cfg)
     m = scene.model
     u_scale = cfg["time"]["u_scale"] if cfg["time"]["u_scale"] != "auto" else scene.u_scale
-    dt, binding, limits = choose_dt(cfg["time"], m.dt_limits(), m.grid.h, u_scale)
+    h = m.grid.h if hasattr(m, "grid") else 1.0
+    dt, binding, limits = choose_dt(cfg["time"], m.dt_limits(), h, u_scale)
     t_end = cfg["time"]["t_end"]
     if scene.period:   # whole number of steps per beat so beat averages are exact
         per_beat = math.ceil(scene.period / dt - 1e-9)
@@ -29,6 +30,8 @@ def prepare(cfg, out=None):
     if abs(n_steps * dt - t_end) > 1e-9 * t_end:
         n_steps = math.ceil(t_end / dt)
         dt = t_end / n_steps
+    if hasattr(m, "set_dt"):
+        m.set_dt(dt)
     ckpt = Checkpoint(out + ".ckpt.npz") if out else None
     sim = Simulation(m, dt, n_steps, scene.recorders, scene.stop_rules, binding=binding,
                      log_every=cfg["time"]["log_every"], checkpoint=ckpt,

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 
-from .timestep import check_state
 
 log = logging.getLogger("solver")
 
@@ -43,21 +42,16 @@ class Simulation:
         self.recorders, self.stop_rules = list(recorders), list(stop_rules)
         self.binding, self.log_every, self.label = binding, log_every, label
         self.checkpoint, self.checkpoint_every = checkpoint, checkpoint_every
-        h = model.grid.h
-        self.u_runaway = u_runaway if u_runaway else 1.0 / self.dt * h  # |u| giving CFL 1
+        self.u_runaway = u_runaway
         self.max_cfl = 0.0
         self.beat_period = beat_period
         self.stop_reason = None
         self.wall = 0.0
 
     def _guard(self):
-        m = self.model
-        cfl = m.max_u * self.dt / m.grid.h
-        if math.isfinite(cfl):
-            self.max_cfl = max(self.max_cfl, cfl)
-        check_state(m.steps, m.t, m.max_u, self.dt, m.grid.h, self.binding,
-                    m.finite() if (m.steps % 10 == 0 or not math.isfinite(cfl)) else True,
-                    self.u_runaway * 10)
+        cfl = self.model.guard(self.dt, self.binding, self.u_runaway)
+        if cfl > self.max_cfl:
+            self.max_cfl = cfl
 
     def run(self):
         m = self.model

@@ -37,8 +37,9 @@ def choose_dt(time_cfg, limits, h, u_scale):
     lim = {k: v for k, v in limits.items()}
     if u_scale and u_scale > 0:
         lim["advective_cfl"] = time_cfg["cfl"] * h / u_scale
-    struct = {k: v for k, v in lim.items() if k != "advective_cfl" and not k.startswith("_")}
-    candidates = {}
+    struct = {k: v for k, v in lim.items()
+              if k != "advective_cfl" and not k.startswith("_") and not k.startswith("accuracy_")}
+    candidates = {k: v for k, v in lim.items() if k.startswith("accuracy_")}
     if "_combined" in lim:
         candidates["structure(" + min(struct, key=struct.get) + ")"] = time_cfg["safety"] * lim["_combined"]
     if "advective_cfl" in lim:

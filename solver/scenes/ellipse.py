@@ -10,8 +10,8 @@ from ..structure import Structure
 SCHEMA = {
     "a": Spec("number", 0.3, "semi-axis along x", lo=0, lo_open=True, units="L"),
     "b": Spec("number", 0.2, "semi-axis along y", lo=0, lo_open=True, units="L"),
-    "stiffness": Spec("number", 1.0, "per-link spring constant k (node force per unit stretch)", lo=0,
-                      lo_open=True, units="M T-2"),
+    "stiffness": Spec("number", 1.0, "membrane stiffness K: per-link spring constant k = K/ds (zero rest length: tension = K·link/ds)",
+                      lo=0, lo_open=True, units="M L T-2"),
     "rest_length": Spec("number", 0.0, "rest length as a fraction of the initial link length", lo=0, hi=1),
     "spacing": Spec("number", 0.5, "target point spacing as a fraction of h", lo=0.05, hi=2.0),
 }
@@ -50,7 +50,8 @@ def build(cfg):
     st.finalize()
     nb = len(idx)
     link = np.linalg.norm(P[(np.arange(nb) + 1) % nb] - P, axis=1)
-    springs = Springs(idx, np.roll(idx, -1), sc["stiffness"], sc["rest_length"] * link, name="membrane_springs")
+    k_link = sc["stiffness"] / st.ds
+    springs = Springs(idx, np.roll(idx, -1), k_link, sc["rest_length"] * link, name="membrane_springs")
     model = IBModel(grid, fl["rho"], fl["mu"], st, [springs], kernel=fl["kernel"], store_pressure=True)
     area0 = polygon_area(P)
     R = np.sqrt(sc["a"] * sc["b"])
@@ -72,5 +73,5 @@ def build(cfg):
     rec = Recorder("time", cfg["output"]["every"], sample, meta)
 
     def finish(sim):
-        return {"n_points": nb, "reference_radius": R, "discrete_laplace_jump": 2 * sc["stiffness"] * np.sin(np.pi / nb)}
+        return {"n_points": nb, "reference_radius": R, "link_stiffness": k_link, "discrete_laplace_jump": 2 * k_link * np.sin(np.pi / nb)}
     return Scene(model, "relaxing elastic ellipse", [rec], finish=finish)

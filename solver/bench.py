@@ -1,0 +1,97 @@
+"""Benchmark table: `python -m solver.bench [--sizes 128 256 512] [--repeats 5]`.
+
+Per N: ≈ 4N Lagrangian points (a spring membrane of ≈ 2N points at ds = h/2 and ≈ 2N target points), ms per
+IB step (median of repeated blocks), the 8 FFTs of a step alone, their ratio, the FitzHugh-Nagumo cable step at
+the racetrack's default cable resolution, Python-heap bytes allocated per step inside the loop (tracemalloc),
+and peak resident memory."""
+import argparse
+import resource
+import time
+import tracemalloc
+
+import numpy as np
+
+from .fhn import Cable, FHNParams
+from .forces import Springs, Targets
+from .grid import Grid
+from .model import IBModel
+from .structure import Structure
+
+
+def build(n, kernel="cosine"):
+    g = Grid(n, 1.0)
+    ds = 0.5 * g.h
+    st = Structure(ds)
+    m1 = int(2 * n)
+    th = np.linspace(0, 2 * np.pi, m1, endpoint=False)
+    R1 = m1 * ds / (2 * np.pi)
+    a = st.add_group("membrane", np.stack([0.5 + R1 * np.cos(th), 0.5 + 1.02 * R1 * np.sin(th)], 1))
+    R2 = 0.35
+    b = st.add_group("targets", np.stack([0.5 + R2 * np.cos(th), 0.5 + R2 * np.sin(th)], 1))
+    st.finalize()
+    springs = Springs(a, np.roll(a, -1), 1.0 / ds, 0.0, name="membrane")
+    targets = Targets(b, 1e3 * ds, st.X[b], name="targets")
+    return IBModel(g, 1.0, 0.01, st, [springs, targets], kernel=kernel)
+
+
+def time_steps(model, dt, steps, repeats):
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            model.step(dt)
+        samples.append((time.perf_counter() - t0) / steps)
+    return float(np.median(samples))
+
+
+def time_cable(n_nodes, dt_f, steps, repeats):
+    p = FHNParams(D=100.0)
+    c = Cable(p, length=775.0, nodes=n_nodes, pacemaker=(0.13, 0.19), dt=dt_f)
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            c.step(0.0)
+        samples.append((time.perf_counter() - t0) / steps)
+    return float(np.median(samples))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m solver.bench", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", type=int, nargs="+", default=[128, 256, 512])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--kernel", default="cosine")
+    args = ap.parse_args(argv)
+    rows = []
+    for n in args.sizes:
+        m = build(n, args.kernel)
+        dt = 0.2 * m.dt_limits()["_combined"]
+        steps = max(20, int(4e6 / n**2))
+        m.step(dt)  # compile
+        t_step = time_steps(m, dt, steps, args.repeats)
+        t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
+        t_fhn = time_cable(7000, 0.0256, 200, args.repeats)
+        tracemalloc.start()
+        for _ in range(10):
+            m.step(dt)
+        base = tracemalloc.get_traced_memory()[0]
+        tracemalloc.reset_peak()
+        for _ in range(10):
+            m.step(dt)
+        cur, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        alloc = (peak - base) / 10
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        rows.append((n, m.structure.nb, 1e3 * t_step, 1e3 * t_fft, t_step / t_fft, 1e3 * t_fhn,
+                     100 * t_fhn / t_step, alloc, rss, n * n * 8))
+    hdr = ("N", "points", "ms/step", "FFT ms", "step/FFT", "FHN ms", "FHN %", "heap B/step", "peak RSS MB")
+    print("| " + " | ".join(hdr) + " |")
+    print("|" + "---|" * len(hdr))
+    for r in rows:
+        print(f"| {r[0]} | {r[1]} | {r[2]:.3f} | {r[3]:.3f} | {r[4]:.2f} | {r[5]:.4f} | {r[6]:.1f} | "
+              f"{r[7]:.0f} (grid array: {r[9]}) | {r[8]:.0f} |")
+
+
+if __name__ == "__main__":
+    main()

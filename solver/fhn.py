@@ -1,0 +1,160 @@
+"""FitzHugh-Nagumo cable (excitable form) with implicit diffusion, and the muscle driver k = k_m·max(v, 0)⁴.
+
+    ∂v/∂t = D v_ss + v(1 − v)(v − v_a) − w + I(s, t),   ∂w/∂t = ε(v − γw),   v_s = 0 at both ends.
+
+Cell-centred finite volumes on its own uniform grid; IMEX Euler: reaction explicit, diffusion backward Euler
+(a constant tridiagonal matrix factorised once, Thomas sweeps per step): unconditionally stable in D·Δt/dx².
+Time is in FHN units; the coupling advances it by dt_f = dt·F/T per fluid step (paper eq. FHN_dt)."""
+import math
+
+import numpy as np
+from numba import njit
+
+
+class FHNParams:
+    """Excitable-medium parameters (FHN units)."""
+
+    def __init__(self, D, v_a=0.1, epsilon=0.01, gamma=0.5, stimulus=0.5, stimulus_duration=5.0):
+        self.D, self.v_a, self.epsilon, self.gamma = float(D), float(v_a), float(epsilon), float(gamma)
+        self.stimulus, self.stimulus_duration = float(stimulus), float(stimulus_duration)
+
+
+def auto_dx(D, dx_max=1.0):
+    """Cable spacing resolving the front width √(2D) with 5 cells (Nagumo speed error < 0.5 %)."""
+    return min(dx_max, math.sqrt(2.0 * D) / 5.0)
+
+
+@njit(cache=True)
+def factorise(n, r):
+    """Thomas factorisation of (I − r·L), L the no-flux second difference: returns (c', 1/denominators)."""
+    cp = np.empty(n)
+    inv = np.empty(n)
+    if n == 1:
+        cp[0] = 0.0
+        inv[0] = 1.0
+        return cp, inv
+    b0 = 1.0 + r
+    inv[0] = 1.0 / b0
+    cp[0] = -r * inv[0]
+    for i in range(1, n):
+        b = 1.0 + (r if i == n - 1 else 2.0 * r)
+        den = b + r * cp[i - 1]
+        inv[i] = 1.0 / den
+        cp[i] = -r * inv[i]
+    return cp, inv
+
+
+@njit(cache=True, fastmath=True)
+def fhn_step(v, w, stim, amp, dt, va, eps, gamma, r, cp, inv, work):
+    """One IMEX step in place: explicit reaction into `work`, then the tridiagonal solve into v."""
+    n = v.shape[0]
+    for i in range(n):
+        vi = v[i]
+        wi = w[i]
+        work[i] = vi + dt * (vi * (1.0 - vi) * (vi - va) - wi + amp * stim[i])
+        w[i] = wi + dt * eps * (vi - gamma * wi)
+    # forward sweep: d'_i = (d_i + r d'_{i-1}) / den_i   (sub-diagonal is −r)
+    work[0] = work[0] * inv[0]
+    for i in range(1, n):
+        work[i] = (work[i] + r * work[i - 1]) * inv[i]
+    v[n - 1] = work[n - 1]
+    for i in range(n - 2, -1, -1):
+        v[i] = work[i] - cp[i] * v[i + 1]
+
+
+class Cable:
+    """v, w on `nodes` cells over [0, length] (FHN length units). `pacemaker` = (s0, s1) in cable fractions.
+    The stimulus is on for `stimulus_duration` FHN time units at the start of each beat of `beat` units."""
+
+    def __init__(self, params, length, nodes, pacemaker, dt, beat=128.0):
+        self.p, self.length, self.n, self.dt, self.beat = params, float(length), int(nodes), float(dt), float(beat)
+        self.dx = self.length / self.n
+        self.s = (np.arange(self.n) + 0.5) * self.dx
+        self.v = np.zeros(self.n)
+        self.w = np.zeros(self.n)
+        self._work = np.zeros(self.n)
+        a, b = pacemaker
+        self.stim_mask = ((self.s >= a * self.length) & (self.s <= b * self.length)).astype(float)
+        if self.stim_mask.sum() == 0:
+            self.stim_mask[int(min(self.n - 1, 0.5 * (a + b) * self.n))] = 1.0
+        self.set_dt(dt)
+        self.t = 0.0
+        self.steps = 0
+
+    def set_dt(self, dt):
+        """(Re)factorise the implicit diffusion matrix for step dt (FHN time units)."""
+        self.dt = float(dt)
+        self.r = self.p.D * self.dt / self.dx**2
+        self._cp, self._inv = factorise(self.n, self.r)
+
+    def stimulus_on(self, t):
+        return (t % self.beat) < self.p.stimulus_duration
+
+    def step(self, t=None):
+        """Advance one dt (the stimulus is evaluated at the cable's own time unless `t` is given)."""
+        tt = self.t if t is None else t
+        amp = self.p.stimulus if self.stimulus_on(tt) else 0.0
+        fhn_step(self.v, self.w, self.stim_mask, amp, self.dt, self.p.v_a, self.p.epsilon, self.p.gamma,
+                 self.r, self._cp, self._inv, self._work)
+        self.steps += 1
+        self.t = self.steps * self.dt
+
+    def front(self, threshold=0.3):
+        """(leftmost, rightmost) s with v > threshold, NaN when nothing is active."""
+        on = np.nonzero(self.v > threshold)[0]
+        if on.size == 0:
+            return math.nan, math.nan
+        return self.s[on[0]], self.s[on[-1]]
+
+    def state(self):
+        return {"v": self.v.copy(), "w": self.w.copy(), "t": self.t, "steps": self.steps}
+
+    def load_state(self, s):
+        self.v[...] = s["v"]
+        self.w[...] = s["w"]
+        self.steps = int(s["steps"])
+        self.t = self.steps * self.dt
+
+
+def muscle_stiffness(v, k_m, out=None):
+    """k_e = k_m·max(v, 0)⁴ (paper eq. FHN_muscle_spring, negative potentials clipped)."""
+    vp = np.maximum(v, 0.0, out=out)
+    vp *= vp
+    vp *= vp
+    vp *= k_m
+    return vp
+
+
+class MuscleDriver:
+    """Driver (called by IBModel before the forces each step): one cable step per fluid step with
+    dt_f = dt·F/T, v interpolated (linearly) to the muscle stations, springs.stiffness = k_m·max(v,0)⁴."""
+
+    def __init__(self, cable, springs, station_s, k_m, period):
+        self.cable, self.springs, self.k_m, self.period = cable, springs, float(k_m), float(period)
+        s = np.clip(np.asarray(station_s, float), cable.s[0], cable.s[-1])
+        self.inside = (np.asarray(station_s) >= 0) & (np.asarray(station_s) <= cable.length)
+        j = np.clip(np.searchsorted(cable.s, s) - 1, 0, cable.n - 2)
+        self._j = j
+        self._a = (s - cable.s[j]) / cable.dx
+        self._v = np.zeros(len(s))
+        self.springs.max_stiffness[...] = self.k_m
+
+    def set_dt(self, dt):
+        self.cable.set_dt(dt * self.cable.beat / self.period)
+
+    def station_v(self):
+        c = self.cable
+        np.multiply(c.v[self._j], 1.0 - self._a, out=self._v)
+        self._v += c.v[self._j + 1] * self._a
+        self._v *= self.inside
+        return self._v
+
+    def __call__(self, model, t, dt):
+        self.cable.step()
+        muscle_stiffness(self.station_v(), self.k_m, out=self.springs.stiffness)
+
+    def state(self):
+        return self.cable.state()
+
+    def load_state(self, s):
+        self.cable.load_state(s)

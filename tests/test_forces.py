@@ -1,0 +1,66 @@
+"""Force models: −∇E by finite differences, zero net force, target law."""
+import numpy as np
+import pytest
+
+from solver.forces import FORCES, Beams, Springs, Targets
+
+
+def make(kind, rng, nb=12):
+    if kind == "springs":
+        return Springs(np.arange(nb), np.roll(np.arange(nb), -1), rng.uniform(1, 3, nb), rng.uniform(0, 0.1, nb))
+    if kind == "beams":
+        i = np.arange(nb - 2)
+        return Beams(i, i + 1, i + 2, rng.uniform(1, 3, nb - 2), curvature=rng.normal(0, 0.01, (nb - 2, 2)))
+    return Targets(np.arange(0, nb, 2), rng.uniform(1, 3, nb // 2), rng.uniform(0, 1, (nb // 2, 2)))
+
+
+@pytest.mark.parametrize("kind", sorted(FORCES))
+def test_force_is_minus_energy_gradient(kind):
+    rng = np.random.default_rng(2)
+    m = make(kind, rng)
+    X = rng.uniform(0, 1, (12, 2))
+    F = np.zeros_like(X)
+    m.add(X, 0.0, F)
+    eps = 1e-6
+    G = np.zeros_like(X)
+    for k in range(12):
+        for d in range(2):
+            Xp, Xm = X.copy(), X.copy()
+            Xp[k, d] += eps
+            Xm[k, d] -= eps
+            G[k, d] = -(m.energy(Xp) - m.energy(Xm)) / (2 * eps)
+    assert np.allclose(F, G, rtol=1e-6, atol=1e-7)
+
+
+@pytest.mark.parametrize("kind", ["springs", "beams"])
+def test_internal_forces_sum_to_zero(kind):
+    rng = np.random.default_rng(3)
+    m = make(kind, rng)
+    X = rng.uniform(0, 1, (12, 2))
+    F = np.zeros_like(X)
+    m.add(X, 0.0, F)
+    assert np.abs(F.sum(axis=0)).max() < 1e-12
+    # and zero net torque for springs (central forces)
+    if kind == "springs":
+        assert abs(np.sum(X[:, 0] * F[:, 1] - X[:, 1] * F[:, 0])) < 1e-12
+
+
+def test_target_law_and_motion():
+    Y = np.array([[0.5, 0.5]])
+    t = Targets([0], 4.0, Y, motion=lambda time: Y + np.array([[time, 0.0]]))
+    X = np.array([[0.4, 0.7]])
+    F = np.zeros_like(X)
+    t.add(X, 0.25, F)
+    assert np.allclose(F, 4.0 * (np.array([[0.75, 0.5]]) - X))
+
+
+def test_spring_rest_length():
+    s = Springs([0], [1], 2.0, 0.5)
+    X = np.array([[0.0, 0.0], [0.5, 0.0]])
+    F = np.zeros_like(X)
+    s.add(X, 0, F)
+    assert np.allclose(F, 0)
+    X[1, 0] = 0.7
+    F[...] = 0
+    s.add(X, 0, F)
+    assert np.allclose(F[0], [2.0 * 0.2, 0]) and np.allclose(F[1], [-0.4, 0])

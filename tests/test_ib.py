@@ -1,0 +1,84 @@
+"""Immersed-boundary verification: Laplace jump, relaxing ellipse, dt policy and the blow-up guard."""
+import numpy as np
+import pytest
+import xarray as xr
+
+from solver.config import resolve
+from solver.run import prepare
+
+ELLIPSE = {"scene": {"type": "ellipse", "a": 0.3, "b": 0.2, "stiffness": 1.0}, "grid": {"n": 128},
+           "fluid": {"rho": 1.0, "mu": 0.01}, "time": {"dt": "auto", "t_end": 0.4}, "output": {"every": 20}}
+
+
+def run(raw):
+    scene, sim = prepare(resolve(raw))
+    sim.run()
+    return scene, sim
+
+
+@pytest.mark.parametrize("kernel", ["cosine", "peskin4"])
+def test_laplace_jump_pressurised_circle(kernel):
+    raw = {**ELLIPSE, "scene": {"type": "ellipse", "a": 0.2, "b": 0.2, "stiffness": 1.0},
+           "fluid": {"mu": 0.01, "kernel": kernel}, "time": {"dt": "auto", "t_end": 0.02}}
+    scene, sim = run(raw)
+    rec = scene.recorders[0]
+    rec(scene.model)
+    dp = rec.data["pressure_jump"][-1]
+    nb = scene.model.structure.nb
+    k = scene.model.forces[0].stiffness[0]
+    ref = 2 * k * np.sin(np.pi / nb)
+    assert abs(dp / ref - 1) < 0.01, (dp, ref)
+
+
+def test_relaxing_ellipse():
+    scene, sim = run({**ELLIPSE, "time": {"dt": "auto", "t_end": 1.5}})
+    rec = scene.recorders[0]
+    area = np.array(rec.data["area_change"])
+    xe = np.array(rec.data["x_extent"])
+    t = np.array(rec.t)
+    # issue: < 0.5 % at N = 128 over the reference interval t <= 0.4 (numerics.md: -2.8e-3 at t = 0.4);
+    # the constant-tension circle keeps leaking slowly afterwards (about 1 % per time unit)
+    assert np.abs(area[t <= 0.4 + 1e-9]).max() < 5e-3
+    assert np.abs(area).max() < 0.02
+    R = np.sqrt(0.3 * 0.2)
+    assert abs(xe[-1] / (2 * R) - 1) < 0.03                # relaxed towards the circle of radius √(ab)
+    assert rec.data["radius_spread"][-1] < 0.1 * rec.data["radius_spread"][0]
+    # the semi-axis first undershoots (damped mode-2 oscillation) with a period near 0.51 (numerics.md)
+    i_min = np.argmin(xe[t < 0.6])
+    assert 0.2 < t[i_min] < 0.32 and xe[i_min] < 2 * R
+
+
+def test_dt_auto_stable_at_100x_stiffness():
+    scene, sim = run({**ELLIPSE, "scene": {**ELLIPSE["scene"], "stiffness": 100.0},
+                      "grid": {"n": 64}, "time": {"dt": "auto", "t_end": 0.05}})
+    assert sim.stop_reason == "t_end reached"
+    assert np.all(np.isfinite(scene.model.X))
+    area = np.array(scene.recorders[0].data["area_change"])
+    assert np.abs(area).max() < 0.05     # 100x tension leaks faster, but stays a membrane
+    assert "membrane_springs" in sim.binding
+
+
+def test_too_large_fixed_dt_is_caught(run_cli):
+    raw = {**ELLIPSE, "scene": {**ELLIPSE["scene"], "stiffness": 100.0}, "grid": {"n": 64},
+           "time": {"dt": 0.01, "t_end": 0.5}}
+    p, out = run_cli(raw)
+    assert p.returncode != 0
+    assert "blow-up at step" in p.stderr and "CFL" in p.stderr and "max |u|" in p.stderr
+    assert "stability limit" in p.stderr and "t = " in p.stderr
+    assert not out.exists() and not list(out.parent.glob("*.nc*"))
+
+
+def test_run_writes_complete_netcdf(run_cli):
+    raw = {**ELLIPSE, "grid": {"n": 32}, "time": {"dt": "auto", "t_end": 0.05},
+           "output": {"every": 5, "fields": ["u", "v", "p", "omega"], "fields_every": 20, "markers": True,
+                      "markers_every": 20}}
+    p, out = run_cli(raw)
+    assert p.returncode == 0, p.stderr
+    ds = xr.open_dataset(out)
+    for v in ds.variables.values():
+        assert "units" in v.attrs and "long_name" in v.attrs, v.name
+    assert ds.u.dims == ("field_time", "y", "x") and ds.X.dims == ("marker_time", "point")
+    assert set(ds.group.values) == {"membrane"}
+    for key in ("config", "solver_version", "git_commit", "wall_time_s", "steps", "seconds_per_step"):
+        assert key in ds.attrs
+    assert np.all(np.isfinite(ds.area.values))
