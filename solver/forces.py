@@ -46,7 +46,7 @@ class Springs:
     """Hookean springs between point pairs (a, b): E = ½ k (|X_b − X_a| − R)². `stiffness` may be reset
     every step (muscles)."""
     kind = "springs"
-
+    dt_coefficient = 15.0   # measured (ellipse, N = 64/128, K = 1/100): stable at C = 15, unstable at 21
     def __init__(self, a, b, stiffness, rest, name="springs"):
         self.a = np.ascontiguousarray(a, dtype=np.int64)
         self.b = np.ascontiguousarray(b, dtype=np.int64)
@@ -73,7 +73,7 @@ class Beams:
     """Discrete bending on triples (a, b, c): E = ½ k |X_a − 2X_b + X_c − C|², C the preferred
     second difference (curvature × ds²), k = bending rigidity / ds³."""
     kind = "beams"
-
+    dt_coefficient = 32.0   # prototype: Δt ≈ 2–2.7√(ρh⁵/B) with k = B/ds³, ds = h/2, λ = 16k  ->  C ≈ 32–43
     def __init__(self, a, b, c, stiffness, curvature=None, name="beams"):
         self.a, self.b, self.c = (np.ascontiguousarray(v, dtype=np.int64) for v in (a, b, c))
         self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.a.shape), dtype=float).copy()
@@ -99,7 +99,7 @@ class Beams:
 class Targets:
     """Target points: F = k (Y − X). `motion(t) -> Y` (optional) moves the targets."""
     kind = "targets"
-
+    dt_coefficient = 3.2    # numerics.md: Δt ≈ 3.2√(ρh/κ), node stiffness κ·ds
     def __init__(self, idx, stiffness, Y, motion=None, name="targets"):
         self.idx = np.ascontiguousarray(idx, dtype=np.int64)
         self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.idx.shape), dtype=float).copy()

@@ -13,7 +13,7 @@ class FluidModel:
     def __init__(self, grid, rho, mu, store_pressure=False):
         self.grid = grid
         self.fluid = Fluid(grid, rho, mu, store_pressure)
-        self.t, self.steps = 0.0, 0
+        self.t, self.steps, self.dt = 0.0, 0, 0.0
 
     def step(self, dt):
         self.fluid.step(dt)
@@ -91,6 +91,7 @@ class IBModel(FluidModel):
         self.steps += 1
 
     def set_dt(self, dt):
+        self.dt = dt
         for d in self.drivers:
             if hasattr(d, "set_dt"):
                 d.set_dt(dt)

@@ -1,16 +1,16 @@
 """dt policy: the explicit limits of the scheme (numerics.md) and the guard that names what broke.
 
-Structural limit: Δt ≤ C·√(ρ h ds / λ), λ the largest Gershgorin row sum of the structure's stiffness
-matrix at one point (node force per displacement). C = 3.2 is the measured tether constant (Δt ≈ 3.2√(ρh/κ)
-with node stiffness κ·ds); springs and beams use the same form through their own λ, which is conservative
-(the delta kernel filters the highest Lagrangian modes). Advective limit: Δt ≤ cfl·h/|u|."""
+Structural limit of one model: Δt ≤ C·√(ρ h ds / λ), λ the largest Gershgorin row sum of its stiffness
+matrix at one point (node force per displacement) and C its measured coefficient (targets 3.2 from
+Δt ≈ 3.2√(ρh/κ); springs 15 measured on the ellipse (unstable at 21), beams 32 from the prototype measurements: the delta kernel
+filters the highest Lagrangian modes, so the bare Gershgorin bound is far too pessimistic for them).
+Models acting on the same point combine as 1/Δt² = Σ λ/(C² ρ h ds). Advective limit: Δt ≤ cfl·h/|u|."""
 import logging
 import math
 
 import numpy as np
 
 log = logging.getLogger("solver")
-C_STRUCT = 3.2
 
 
 class BlowUp(RuntimeError):
@@ -21,14 +21,15 @@ def structural_limits(forces, nb, rho, h, ds):
     """{model name: Δt limit of that model alone, '_combined': limit of their sum at the worst point}."""
     if not forces:
         return {}
-    out, total = {}, np.zeros(nb)
+    out, inv2 = {}, np.zeros(nb)
     for m in forces:
         s = m.node_stiffness(nb)
-        total += s
+        c2 = m.dt_coefficient**2 * rho * h * ds
+        inv2 += s / c2
         if s.max() > 0:
-            out[m.name] = C_STRUCT * math.sqrt(rho * h * ds / s.max())
-    if total.max() > 0:
-        out["_combined"] = C_STRUCT * math.sqrt(rho * h * ds / total.max())
+            out[m.name] = math.sqrt(c2 / s.max())
+    if inv2.max() > 0:
+        out["_combined"] = 1.0 / math.sqrt(inv2.max())
     return out
 
 

@@ -1,3 +1,194 @@
-SCHEMA = {}
+"""Scene `racetrack`: the electro-mechanical heart tube (paper Fig. Model_Geometry_Electro).
+
+Non-dimensional: box 1, ρ = 1, beat frequency f (default 1, so one beat is one time unit), μ from the
+Womersley number Wo = (d/2)√(2πfρ/μ). U* = U/(d·f). Positive along-tube velocity = the direction the
+activation wave travels (pacemaker -> far end of the flexible section: +x at the bottom, −x at the top)."""
+import math
+
+import numpy as np
+
+from .. import delta
+from ..config import Spec
+from ..fhn import MuscleDriver
+from ..forces import Beams, Springs, Targets
+from ..model import IBModel, make_grid
+from ..simulation import Recorder
+from ..structure import Structure
+from .fhn_cable import check_fhn, fhn_schema, make_cable
+from .racetrack_geometry import Geometry, polygon_area
+from .racetrack_stats import beat_means, periodic_stop
+
+SCHEMA = {
+    "D": Spec("number", 100.0, "FHN diffusivity D (sweep axis)", lo=0, lo_open=True, hi=1e4),
+    "womersley": Spec("number", 1.0, "Womersley number Wo = (d/2)√(2πfρ/μ) (sweep axis; sets fluid.mu)",
+                      lo=0, lo_open=True, hi=1e3),
+    "stiffness": Spec("number", 1.0, "multiplier of the reference stretching and bending stiffness (sweep axis)",
+                      lo=0, lo_open=True, hi=1e5),
+    "frequency": Spec("number", 1.0, "beat frequency f (beats per time unit)", lo=0, lo_open=True, units="T-1"),
+    "diameter": Spec("number", 0.1, "tube diameter d", lo=0, lo_open=True, units="L"),
+    "inner_radius": Spec("number", 0.1, "inner-wall radius R_i of the half circles (R_o = R_i + d)", lo=0,
+                         lo_open=True, units="L"),
+    "straight_length": Spec("number", 0.4, "length of each straight section", lo=0, lo_open=True, units="L"),
+    "flexible_length": Spec("number", 0.36, "length of the flexible part of the bottom straight section", lo=0,
+                            lo_open=True, units="L"),
+    "pericardium_offset": Spec("number", 0.05, "gap between flexible walls and pericardium ((Dp − d)/2, Dp = 2d)",
+                               lo=0, lo_open=True, units="L"),
+    "spacing": Spec("number", 0.5, "Lagrangian point spacing as a fraction of h", lo=0.1, hi=1.0),
+    "stretching_stiffness": Spec("number", 30.0, "reference wall stretching stiffness S (tension per strain)",
+                                 lo=0, lo_open=True, units="M L T-2"),
+    "bending_stiffness": Spec("number", 3.0e-4, "reference wall bending rigidity B", lo=0, lo_open=True,
+                              units="M L3 T-2"),
+    "target_stiffness": Spec("number", 1.0e6, "target-point stiffness κ (force per length per displacement)",
+                             lo=0, lo_open=True, units="M T-2"),
+    "muscle": {
+        "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
+                    lo=0, lo_open=True, units="M T-2"),
+        "k_ref": Spec("number", 5000.0, "k_m at Wo = womersley_ref when k_m is auto", lo=0, lo_open=True),
+        "womersley_ref": Spec("number", 1.0, "Wo at which auto k_m equals k_ref", lo=0, lo_open=True),
+        "viscous_exponent": Spec("number", 0.5, "α of the auto rule k_m = k_ref·max(1, μ/μ_ref)^α", lo=0, hi=2),
+        "rest_length": Spec("number", 0.25, "muscle rest length as a fraction of d", lo=0, hi=1),
+    },
+    "fhn": fhn_schema(),
+    "beats": {
+        "min": Spec("integer", 3, "minimum number of beats", lo=1),
+        "tol": Spec("number", 0.05, "periodic-state tolerance: |ΔŪ*| / max(|Ū*|, floor) between beats", lo=0),
+        "floor": Spec("number", 0.05, "U* floor of the relative tolerance", lo=0, lo_open=True),
+        "average": Spec("integer", 2, "number of final beats the reported means average over", lo=1),
+        "transient": Spec("integer", 1, "beats always excluded from the means", lo=0),
+        "spike": Spec("number", 0.1, "leading fraction of each beat excluded by the *_no_spike means", lo=0,
+                      hi=0.9),
+    },
+    "v_every": Spec("integer", 100, "steps between stored FHN potentials at the muscle stations", lo=1),
+}
+
+
+def mu_from_womersley(womersley, d, frequency, rho):
+    """Wo = (d/2)·√(ωρ/μ), ω = 2πf  ->  μ = ωρ(d/2)²/Wo² (the only place μ is derived)."""
+    return 2 * math.pi * frequency * rho * (0.5 * d) ** 2 / womersley**2
+
+
+def muscle_k(sc, mu, rho):
+    m = sc["muscle"]
+    if m["k_m"] != "auto":
+        return float(m["k_m"])
+    mu_ref = mu_from_womersley(m["womersley_ref"], sc["diameter"], sc["frequency"], rho)
+    return m["k_ref"] * max(1.0, mu / mu_ref) ** m["viscous_exponent"]
+
+
+def check(cfg):
+    sc, L = cfg["scene"], cfg["grid"]["length"]
+    errs = check_fhn(sc["fhn"])
+    if sc["flexible_length"] >= sc["straight_length"]:
+        errs.append(f"scene.flexible_length: must be < scene.straight_length = {sc['straight_length']} "
+                    f"(rigid stubs hold the pericardium caps) (got {sc['flexible_length']})")
+    R_o = sc["inner_radius"] + sc["diameter"]
+    width = sc["straight_length"] + 2 * R_o
+    height = 2 * R_o
+    margin = 0.1 * L
+    if width > L - margin:
+        errs.append(f"scene.straight_length: racetrack width straight_length + 2(inner_radius + diameter) = "
+                    f"{width:.4g} must be <= {L - margin:.4g} (grid.length minus 0.1 L of clearance)")
+    if R_o + sc["pericardium_offset"] > 0.5 * L - 0.5 * margin or height > L - margin:
+        errs.append(f"scene.pericardium_offset: inner_radius + diameter + pericardium_offset = "
+                    f"{R_o + sc['pericardium_offset']:.4g} must be <= {0.5 * L - 0.5 * margin:.4g} to fit the box")
+    if sc["pericardium_offset"] >= sc["inner_radius"]:
+        errs.append(f"scene.pericardium_offset: must be < scene.inner_radius = {sc['inner_radius']} "
+                    f"(the inner pericardium lies inside the racetrack hole) (got {sc['pericardium_offset']})")
+    h = L / cfg["grid"]["n"]
+    if sc["diameter"] < 4 * h:
+        errs.append(f"scene.diameter: must span at least 4 grid cells (>= {4 * h:.4g} at grid.n = "
+                    f"{cfg['grid']['n']}) (got {sc['diameter']})")
+    return errs
+
+
+def build_structure(cfg):
+    sc, grid_len, n = cfg["scene"], cfg["grid"]["length"], cfg["grid"]["n"]
+    ds = sc["spacing"] * grid_len / n
+    geo = Geometry(grid_len, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["flexible_length"],
+                   sc["pericardium_offset"], ds)
+    st = Structure(ds)
+    idx = {}
+    for wall, P, flex in (("outer", geo.outer, geo.outer_flex), ("inner", geo.inner, geo.inner_flex)):
+        loop = np.empty(len(P), np.int64)
+        rigid = np.nonzero(~flex)[0]
+        loop[rigid] = st.add_group(f"rigid_{wall}", P[rigid])
+        fl = np.nonzero(flex)[0]
+        loop[fl] = st.add_group(f"flexible_{wall}", P[fl])
+        idx[wall] = loop
+        end = np.nonzero(geo.outer_end if wall == "outer" else geo.inner_end)[0]
+        idx[wall + "_chain"] = loop[end[0]: end[1] + 1]                  # tethered end ... tethered end
+        idx[wall + "_beam_chain"] = loop[end[0] - 1: end[1] + 2]         # clamped: one rigid point beyond
+    st.add_group("pericardium", geo.pericardium)
+    st.finalize()
+    return geo, st, idx
+
+
 def build(cfg):
-    raise NotImplementedError
+    from . import Scene
+    grid = make_grid(cfg)
+    sc, rho = cfg["scene"], cfg["fluid"]["rho"]
+    mu = mu_from_womersley(sc["womersley"], sc["diameter"], sc["frequency"], rho)
+    cfg["fluid"]["mu"] = mu          # resolved config records the μ actually used
+    geo, st, idx = build_structure(cfg)
+    ds, period, d = st.ds, 1.0 / sc["frequency"], sc["diameter"]
+    S = sc["stretching_stiffness"] * sc["stiffness"]
+    B = sc["bending_stiffness"] * sc["stiffness"]
+    held = np.concatenate([st.groups[g] for g in ("rigid_outer", "rigid_inner", "pericardium")])
+    forces = [Targets(held, sc["target_stiffness"] * ds, st.X[held], name="targets")]
+    for wall in ("outer", "inner"):
+        ch = idx[wall + "_chain"]
+        rest = np.linalg.norm(st.X[ch[1:]] - st.X[ch[:-1]], axis=1)
+        forces.append(Springs(ch[:-1], ch[1:], S / geo.ds_flex, rest, name=f"{wall}_springs"))
+        bc = idx[wall + "_beam_chain"]
+        forces.append(Beams(bc[:-2], bc[1:-1], bc[2:], B / geo.ds_flex**3, name=f"{wall}_beams"))
+    fo, fi = st.groups["flexible_outer"], st.groups["flexible_inner"]
+    k_m = muscle_k(sc, mu, rho)
+    muscles = Springs(fi, fo, 0.0, sc["muscle"]["rest_length"] * d, name="muscles")
+    f = sc["fhn"]
+    cable = make_cable(sc["D"], f, 0.025)
+    station_s = (geo.stations - f["excitable"][0]) * f["length"]
+    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period)
+    forces.append(muscles)
+    model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver])
+    kid, h = model.kid, grid.h
+    sec = np.ascontiguousarray(geo.section)
+    Usec = np.zeros_like(sec)
+    outer, inner = idx["outer"], idx["inner"]
+    area0 = polygon_area(geo.outer) - polygon_area(geo.inner)
+
+    def sample(m):
+        delta.interpolate(m.fluid.u[0], m.fluid.u[1], sec, Usec, kid, h)
+        u_mean = -Usec[:, 0].mean()            # top section: the wave's direction is −x
+        diam = np.linalg.norm(m.X[fo] - m.X[fi], axis=1)
+        area = polygon_area(m.X[outer]) - polygon_area(m.X[inner])
+        return {"u_mean": u_mean, "u_star": u_mean / (d * sc["frequency"]), "flux": u_mean * d,
+                "diameter": diam, "occlusion": 1 - diam.min() / d, "area": area, "area_change": area / area0 - 1,
+                "cfl": m.max_u * m.dt / h, "dt": m.dt}
+    meta = {"u_mean": ((), "L T-1", "cross-section averaged along-tube velocity (top straight section)"),
+            "u_star": ((), "1", "non-dimensional averaged velocity U* = U/(d f)"),
+            "flux": ((), "L2 T-1", "volume flux through the top cross-section (per unit depth)"),
+            "diameter": (("station",), "L", "tube diameter at the muscle stations"),
+            "occlusion": ((), "1", "1 - min diameter / d"),
+            "area": ((), "L2", "area enclosed between the tube walls"),
+            "area_change": ((), "1", "relative change of the enclosed tube area (leakage)"),
+            "cfl": ((), "1", "advective CFL number max|u| dt / h"), "dt": ((), "T", "time step")}
+    every = cfg["output"]["every"]
+    rec = Recorder("time", every, sample, meta)
+    vrec = Recorder("cable_time", sc["v_every"], lambda m: {"v": driver.station_v()},
+                    {"v": (("station",), "1", "FHN potential at the muscle stations")})
+    coords = {"station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
+                                                                     "section from its pacemaker end"})}
+    def stop(sim):
+        return periodic_stop(sim, rec, sc["beats"], period)
+
+    def finish(sim):
+        out = beat_means(rec, sc["beats"], period, sim.model.t)
+        out.update({"mu": mu, "k_m": k_m, "muscle_node_stiffness_max": k_m * geo.ds_flex,
+                    "n_points": st.nb, "n_muscles": len(fo), "cable_nodes": cable.n, "cable_dx": cable.dx,
+                    "dt_fhn": cable.dt, "section_points": len(sec), "area_initial": area0,
+                    "max_occlusion": float(np.max(rec.data["occlusion"])) if rec.data["occlusion"] else 0.0,
+                    "area_drift": float(rec.data["area_change"][-1]) if rec.data["area_change"] else 0.0,
+                    "u_star_definition": "U/(d f), positive in the direction of the activation wave"})
+        return out
+    return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec], coords, [stop],
+                 u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)

@@ -1,0 +1,67 @@
+"""Beat statistics of the racetrack: beat-averaged U*, the periodic-state stop rule, the derived means."""
+import math
+
+import numpy as np
+
+
+def per_beat(rec, period, n_beats, key="u_star", exclude_phase=0.0):
+    """Mean of `key` over each complete beat k (samples with t in (k T, (k+1) T]); NaN for empty beats."""
+    t = np.asarray(rec.t)
+    x = np.asarray(rec.data[key], dtype=float)
+    out = []
+    for k in range(n_beats):
+        sel = (t > k * period + 1e-12) & (t <= (k + 1) * period + 1e-12)
+        if exclude_phase > 0:
+            sel &= (t - k * period) > exclude_phase * period
+        out.append(x[sel].mean() if sel.any() else math.nan)
+    return np.array(out)
+
+
+def relative_change(means, floor):
+    if len(means) < 2:
+        return math.inf
+    return abs(means[-1] - means[-2]) / max(abs(means[-1]), floor)
+
+
+def periodic_stop(sim, rec, beats, period):
+    """Stop at the end of a beat once beats >= min and the beat-averaged U* changed by < tol."""
+    m = sim.model
+    per_beat_steps = int(round(period / sim.dt))
+    if m.steps % per_beat_steps:
+        return None
+    k = int(round(m.t / period))
+    if k < max(beats["min"], beats["transient"] + 2):
+        return None
+    means = per_beat(rec, period, k)[beats["transient"]:]
+    change = relative_change(means, beats["floor"])
+    if change < beats["tol"]:
+        return f"periodic state after {k} beats (beat-to-beat change {change:.3g} < {beats['tol']})"
+    return None
+
+
+def beat_means(rec, beats, period, t_end):
+    """Derived attributes: means over the final `average` beats after the transient (whole beats, the
+    stimulus spike included; *_no_spike drop the first `spike` fraction of each beat)."""
+    n = int(math.floor(t_end / period + 1e-9))
+    means = per_beat(rec, period, n)
+    first = min(max(beats["transient"], n - beats["average"]), max(n - 1, 0))
+    t = np.asarray(rec.t)
+    sel = (t > first * period + 1e-12) & (t <= n * period + 1e-12)
+    if n == 0 or not sel.any():        # shorter than a beat: everything after t = 0
+        sel = t > 0
+        first = 0
+    u = np.asarray(rec.data["u_star"])[sel]
+    flux = np.asarray(rec.data["flux"])[sel]
+    phase = (t[sel] / period) % 1.0
+    keep = phase > beats["spike"]
+    change = relative_change(means[beats["transient"]:], beats["floor"]) if n else math.inf
+    return {"mean_u_star": float(u.mean()) if u.size else math.nan,
+            "std_u_star": float(u.std()) if u.size else math.nan,
+            "peak_forward_u_star": float(u.max()) if u.size else math.nan,
+            "peak_backward_u_star": float(u.min()) if u.size else math.nan,
+            "mean_u_star_no_spike": float(u[keep].mean()) if keep.any() else math.nan,
+            "net_volume_per_beat": float(flux.mean() * period) if flux.size else math.nan,
+            "beats_used": n, "mean_first_beat": first, "beat_mean_u_star": means if n else np.array([math.nan]),
+            "last_beat_change": float(change) if math.isfinite(change) else -1.0,
+            "periodic_tolerance_met": int(change < beats["tol"]),
+            "means_include_stimulus_spike": 1, "spike_fraction_excluded_by_no_spike": beats["spike"]}
