@@ -1,8 +1,36 @@
 """Periodic uniform grid, discrete Fourier symbols and pyFFTW plans (built once)."""
+import os
+import pickle
+
 import numpy as np
 import pyfftw
 
-pyfftw.interfaces.cache.enable()
+WISDOM = os.environ.get("HEARTPUMP_FFTW_WISDOM",
+                        os.path.join(os.path.expanduser("~"), ".cache", "heartpump", "fftw_wisdom.pkl"))
+_wisdom_loaded = False
+
+
+def _load_wisdom():
+    """FFTW wisdom cached per machine: plans (and hence round-off) are identical from run to run."""
+    global _wisdom_loaded
+    if not _wisdom_loaded and os.path.exists(WISDOM):
+        try:
+            with open(WISDOM, "rb") as fh:
+                pyfftw.import_wisdom(pickle.load(fh))
+        except (OSError, pickle.PickleError, EOFError, ValueError, TypeError):
+            pass
+    _wisdom_loaded = True
+
+
+def _save_wisdom():
+    try:
+        os.makedirs(os.path.dirname(WISDOM), exist_ok=True)
+        tmp = f"{WISDOM}.tmp-{os.getpid()}"
+        with open(tmp, "wb") as fh:
+            pickle.dump(pyfftw.export_wisdom(), fh)
+        os.replace(tmp, WISDOM)
+    except OSError:
+        pass
 
 
 class Grid:
@@ -51,6 +79,8 @@ class FFTPlans:
     Unnormalised (FFTW convention): the caller folds 1/N^2 into its spectral update."""
 
     def __init__(self, grid, real, spec, targets, flags=("FFTW_MEASURE",), threads=1):
+        _load_wisdom()
+        before = pyfftw.export_wisdom()
         self.grid = grid
         self.real, self.spec = real, spec
         self._fwd = [pyfftw.FFTW(real[i], spec[i], axes=(0, 1), direction="FFTW_FORWARD",
@@ -60,6 +90,8 @@ class FFTPlans:
             self._inv[name] = [pyfftw.FFTW(spec[i], out[i], axes=(0, 1), direction="FFTW_BACKWARD",
                                            flags=flags + ("FFTW_DESTROY_INPUT",), threads=threads)
                                for i in range(out.shape[0])]
+        if pyfftw.export_wisdom() != before:
+            _save_wisdom()
         self.count = 0
 
     def forward(self, i):

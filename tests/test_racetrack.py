@@ -1,0 +1,138 @@
+"""Racetrack scene: geometry invariants, a short coarse run, kill-and-resume, determinism, refusals."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+
+from conftest import ROOT
+from solver.config import resolve
+from solver.scenes.racetrack import build_structure, mu_from_womersley
+
+BASE = {"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0}, "grid": {"n": 64},
+        "time": {"t_end": 0.2}, "output": {"every": 20}}
+
+
+@pytest.fixture(scope="module")
+def geometry():
+    cfg = resolve(BASE)
+    return cfg, *build_structure(cfg)
+
+
+def test_walls_closed_and_evenly_spaced(geometry):
+    cfg, geo, st, idx = geometry
+    for wall in ("outer", "inner"):
+        P = st.X[idx[wall]]
+        gaps = np.linalg.norm(np.roll(P, -1, 0) - P, axis=1)       # includes the closing link
+        assert gaps.max() < 1.05 * st.ds and gaps.min() > 0.5 * st.ds, (wall, gaps.min(), gaps.max())
+    assert abs(st.ds - 0.5 * cfg["grid"]["length"] / cfg["grid"]["n"]) < 1e-15
+
+
+def test_pericardium_offset_and_caps(geometry):
+    cfg, geo, st, idx = geometry
+    off, c = cfg["scene"]["pericardium_offset"], geo.c
+    P = st.X[st.groups["pericardium"]]
+    ys = np.unique(np.round(P[:, 1], 12))
+    assert np.isclose(ys.min(), c[1] - geo.R_o - off) and np.isclose(ys.max(), c[1] - geo.R_i + off)
+    xs = st.X[st.groups["flexible_outer"], 0]
+    assert P[:, 0].min() < xs.min() and P[:, 0].max() > xs.max()     # caps enclose the flexible section
+    caps = P[np.isclose(P[:, 0], geo.cap_x[0])]
+    assert caps[:, 1].min() < c[1] - geo.R_o and caps[:, 1].max() > c[1] - geo.R_i
+
+
+def test_muscles_pair_facing_points(geometry):
+    cfg, geo, st, idx = geometry
+    fo, fi = st.X[st.groups["flexible_outer"]], st.X[st.groups["flexible_inner"]]
+    assert len(fo) == len(fi) == len(geo.stations)
+    assert np.allclose(fo[:, 0], fi[:, 0])
+    assert np.allclose(fi[:, 1] - fo[:, 1], cfg["scene"]["diameter"])
+
+
+def test_groups_partition_points(geometry):
+    cfg, geo, st, idx = geometry
+    allidx = np.concatenate(list(st.groups.values()))
+    assert sorted(allidx) == list(range(st.nb))
+    assert set(st.groups) == {"rigid_outer", "flexible_outer", "rigid_inner", "flexible_inner", "pericardium"}
+
+
+def test_mu_from_womersley_roundtrip():
+    mu = mu_from_womersley(3.0, 0.1, 1.0, 1.0)
+    assert np.isclose(0.05 * np.sqrt(2 * np.pi * 1.0 / mu), 3.0)
+
+
+def test_short_coarse_run(run_cli):
+    p, out = run_cli(BASE)
+    assert p.returncode == 0, p.stderr
+    ds = xr.open_dataset(out)
+    for v in ("u_mean", "u_star", "flux", "diameter", "occlusion", "area", "area_change", "cfl", "dt", "v"):
+        assert v in ds and np.all(np.isfinite(ds[v].values)), v
+        assert ds[v].attrs["units"] and ds[v].attrs["long_name"]
+    assert ds.diameter.dims == ("time", "station") and ds.v.dims == ("cable_time", "station")
+    assert np.abs(ds.area_change.values).max() < 2e-3
+    assert ds.occlusion.values.max() > 0.1              # the pacemaker squeezes the tube
+    for a in ("mean_u_star", "peak_forward_u_star", "peak_backward_u_star", "net_volume_per_beat",
+              "beats_used", "last_beat_change", "periodic_tolerance_met", "scene_D", "scene_womersley",
+              "scene_stiffness", "git_commit", "solver_version", "config", "mu", "k_m"):
+        assert a in ds.attrs, a
+    assert np.isclose(ds.attrs["mu"], mu_from_womersley(1.0, 0.1, 1.0, 1.0))
+
+
+def _cfg_file(tmp_path, raw):
+    path = tmp_path / "rt.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return str(path)
+
+
+def test_kill_and_resume_equals_uninterrupted(tmp_path):
+    raw = {**BASE, "time": {"t_end": 1.0, "checkpoint_every": 0.3}}
+    cfg = _cfg_file(tmp_path, raw)
+    full, part = tmp_path / "full.nc", tmp_path / "part.nc"
+    cmd = [sys.executable, "-m", "solver", "run", cfg]
+    subprocess.run(cmd + ["--out", str(full)], check=True, cwd=ROOT, capture_output=True)
+    proc = subprocess.Popen(cmd + ["--out", str(part)], cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    ckpt = tmp_path / "part.nc.ckpt.npz"
+    t0 = time.time()
+    while not ckpt.exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert ckpt.exists()
+    assert not part.exists()                                       # a killed run leaves nothing at --out
+    r = subprocess.run(cmd + ["--out", str(part), "--resume"], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "resumed from" in r.stderr
+    a, b = xr.open_dataset(full), xr.open_dataset(part)
+    xr.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
+    assert not ckpt.exists()
+
+
+def test_deterministic(run_cli, tmp_path):
+    p1, o1 = run_cli(BASE, name="a.nc")
+    p2, o2 = run_cli(BASE, name="b.nc")
+    assert p1.returncode == 0 and p2.returncode == 0
+    xr.testing.assert_equal(xr.open_dataset(o1), xr.open_dataset(o2))
+
+
+@pytest.mark.parametrize("override,key", [
+    ({"womersley": 0.0}, "scene.womersley"),
+    ({"womersley": -1.0}, "scene.womersley"),
+    ({"D": -0.5}, "scene.D"),
+    ({"straight_length": 0.9}, "scene.straight_length"),
+    ({"flexible_length": 0.5}, "scene.flexible_length"),
+    ({"pericardium_offset": 0.4}, "scene.pericardium_offset"),
+    ({"muscle": {"k_m": -3.0}}, "scene.muscle.k_m"),
+    ({"fhn": {"pacemaker": [0.9, 0.95]}}, "scene.fhn.pacemaker"),
+    ({"stiffness": 0}, "scene.stiffness"),
+])
+def test_bad_racetrack_config_refused(run_cli, override, key):
+    p, out = run_cli({**BASE, "scene": {**BASE["scene"], **override}})
+    assert p.returncode == 2, p.stderr
+    assert key in p.stderr
+    assert not out.exists()
