@@ -18,8 +18,8 @@ from .model import IBModel
 from .structure import Structure
 
 
-def build(n, kernel="cosine"):
-    g = Grid(n, 1.0)
+def build(n, kernel="cosine", layout="staggered"):
+    g = Grid(n, 1.0, layout)
     ds = 0.5 * g.h
     st = Structure(ds)
     m1 = int(2 * n)
@@ -62,10 +62,11 @@ def main(argv=None):
     ap.add_argument("--sizes", type=int, nargs="+", default=[128, 256, 512])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--kernel", default="cosine")
+    ap.add_argument("--layout", default="staggered", choices=["staggered", "collocated"])
     args = ap.parse_args(argv)
     rows = []
     for n in args.sizes:
-        m = build(n, args.kernel)
+        m = build(n, args.kernel, args.layout)
         dt = 0.2 * m.dt_limits()["_combined"]
         steps = max(20, int(4e6 / n**2))
         m.step(dt)  # compile

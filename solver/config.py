@@ -87,6 +87,8 @@ COMMON = {
     "grid": {
         "n": Spec("integer", 128, "grid points per side (N×N periodic grid)", lo=8, hi=4096),
         "length": Spec("number", 1.0, "side of the periodic square box", lo=0, lo_open=True, units="L"),
+        "layout": Spec("string", "staggered", "velocity layout: staggered MAC grid or collocated (Peskin 2002)",
+                       choices=["staggered", "collocated"]),
     },
     "fluid": {
         "rho": Spec("number", 1.0, "fluid density", lo=0, lo_open=True, units="M L-2"),

@@ -45,62 +45,66 @@ def _weights(xk, h, n, kid, idx, w):
 
 
 @njit(cache=True, fastmath=True)
-def spread(X, F, fx, fy, h, kid):
-    """fx, fy += Σ_k F_k δ_h(x − X_k) (adds; caller zeroes)."""
+def spread(X, F, fx, fy, h, kid, off):
+    """fx, fy += Σ_k F_k δ_h(x − X_k) (adds; caller zeroes). off[c] = (x, y) offset (units of h) of the
+    nodes of component c (zero on a collocated grid, (½, 0) and (0, ½) on a MAC grid)."""
     n = fx.shape[0]
     inv_h2 = 1.0 / (h * h)
     ix = np.empty(4, np.int64)
     iy = np.empty(4, np.int64)
     wx = np.empty(4)
     wy = np.empty(4)
-    for k in range(X.shape[0]):
-        _weights(X[k, 0], h, n, kid, ix, wx)
-        _weights(X[k, 1], h, n, kid, iy, wy)
-        gx = F[k, 0] * inv_h2
-        gy = F[k, 1] * inv_h2
-        for b in range(4):
-            j = iy[b]
-            for a in range(4):
-                i = ix[a]
-                ww = wx[a] * wy[b]
-                fx[j, i] += gx * ww
-                fy[j, i] += gy * ww
+    for c in range(2):
+        f = fx if c == 0 else fy
+        ox = off[c, 0] * h
+        oy = off[c, 1] * h
+        for k in range(X.shape[0]):
+            _weights(X[k, 0] - ox, h, n, kid, ix, wx)
+            _weights(X[k, 1] - oy, h, n, kid, iy, wy)
+            g = F[k, c] * inv_h2
+            for b in range(4):
+                j = iy[b]
+                gb = g * wy[b]
+                for a in range(4):
+                    f[j, ix[a]] += gb * wx[a]
 
 
 @njit(cache=True, fastmath=True)
-def interpolate(u, v, X, U, kid, h):
-    """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h)."""
+def interpolate(u, v, X, U, kid, h, off):
+    """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h); offsets as in spread."""
     n = u.shape[0]
     ix = np.empty(4, np.int64)
     iy = np.empty(4, np.int64)
     wx = np.empty(4)
     wy = np.empty(4)
-    for k in range(X.shape[0]):
-        _weights(X[k, 0], h, n, kid, ix, wx)
-        _weights(X[k, 1], h, n, kid, iy, wy)
-        su = 0.0
-        sv = 0.0
-        for b in range(4):
-            j = iy[b]
-            for a in range(4):
-                i = ix[a]
-                ww = wx[a] * wy[b]
-                su += u[j, i] * ww
-                sv += v[j, i] * ww
-        U[k, 0] = su
-        U[k, 1] = sv
+    for c in range(2):
+        g = u if c == 0 else v
+        ox = off[c, 0] * h
+        oy = off[c, 1] * h
+        for k in range(X.shape[0]):
+            _weights(X[k, 0] - ox, h, n, kid, ix, wx)
+            _weights(X[k, 1] - oy, h, n, kid, iy, wy)
+            s = 0.0
+            for b in range(4):
+                j = iy[b]
+                sb = 0.0
+                for a in range(4):
+                    sb += g[j, ix[a]] * wx[a]
+                s += sb * wy[b]
+            U[k, c] = s
 
 
 @njit(cache=True, fastmath=True)
 def zero_footprint(X, fx, fy, h):
-    """Zero the 4×4 footprint of every point (cheaper than zeroing the grid when points are few)."""
+    """Zero the 5×5 neighbourhood of every point (covers the 4×4 stencils of both staggered components;
+    cheaper than zeroing the grid)."""
     n = fx.shape[0]
     for k in range(X.shape[0]):
-        i0 = int(math.floor(X[k, 0] / h)) - 1
-        j0 = int(math.floor(X[k, 1] / h)) - 1
-        for b in range(4):
+        i0 = int(math.floor(X[k, 0] / h)) - 2
+        j0 = int(math.floor(X[k, 1] / h)) - 2
+        for b in range(5):
             j = (j0 + b) % n
-            for a in range(4):
+            for a in range(5):
                 i = (i0 + a) % n
                 fx[j, i] = 0.0
                 fy[j, i] = 0.0

@@ -1,7 +1,9 @@
 """Periodic incompressible Navier-Stokes: Peskin (2002) midpoint scheme, skew-symmetric advection,
-spectral projection with the centred-difference symbols. 8 real FFTs per step: û is kept in spectral space."""
+exact spectral projection with the symbols of the finite-difference operators, on a collocated grid
+(centred D⁰, as Peskin 2002) or a staggered MAC grid (compact divergence and gradient: D·G is the
+5-point Laplacian, better discrete volume conservation of immersed membranes, Griffith 2012). 8 real FFTs per step: û is kept in spectral space."""
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .grid import FFTPlans
 
@@ -40,21 +42,75 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
 
 
 @njit(cache=True, fastmath=True)
-def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lx, ly, half_dt, nu, scale):
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, nxt, prv):
+    """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
+    N = ½[(u·∇)u + ∇·(uu)] with second-order averages; returns max |u|_∞."""
+    n = u.shape[0]
+    c2 = 0.5 / (2.0 * h)
+    c1 = 0.5 / h
+    umax = 0.0
+    for j in range(n):
+        jp = nxt[j]
+        jm = prv[j]
+        for i in range(n):
+            ip = nxt[i]
+            im = prv[i]
+            uc = u[j, i]
+            ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
+            vc = v[j, i]
+            vn, vs, ve, vw = v[jp, i], v[jm, i], v[j, ip], v[j, im]
+            # u-momentum at ((i+½)h, jh)
+            vbar = 0.25 * (vc + ve + v[jm, i] + v[jm, ip])
+            adv = uc * (ue - uw) + vbar * (un - us)
+            ucE = 0.5 * (uc + ue)
+            ucW = 0.5 * (uw + uc)
+            vt = 0.5 * (vc + ve)
+            vb = 0.5 * (v[jm, i] + v[jm, ip])
+            div = 2.0 * (ucE * ucE - ucW * ucW) + 2.0 * (vt * 0.5 * (uc + un) - vb * 0.5 * (us + uc))
+            nx = c2 * adv + 0.5 * c1 * div
+            # v-momentum at (ih, (j+½)h)
+            ubar = 0.25 * (uc + uw + u[jp, i] + u[jp, im])
+            adv = ubar * (ve - vw) + vc * (vn - vs)
+            vcN = 0.5 * (vc + vn)
+            vcS = 0.5 * (vs + vc)
+            ur = 0.5 * (uc + un)
+            ul = 0.5 * (uw + u[jp, im])
+            div = 2.0 * (vcN * vcN - vcS * vcS) + 2.0 * (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
+            ny = c2 * adv + 0.5 * c1 * div
+            if has_force:
+                rx[j, i] = fx[j, i] * inv_rho - nx
+                ry[j, i] = fy[j, i] * inv_rho - ny
+            else:
+                rx[j, i] = -nx
+                ry[j, i] = -ny
+            a = abs(uc)
+            b = abs(vc)
+            if a > umax:
+                umax = a
+            if b > umax:
+                umax = b
+    return umax
+
+
+@njit(cache=True, fastmath=True)
+def spectral_half(uh, rh, out_uh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
     """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L); also writes û½·scale into the inverse-FFT buffer.
-    sx, sy: 1D symbols of D0 (sin(2πk/N)/h), lx, ly: of the 1D second differences (L = lx + ly)."""
+    ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
+    gradient is −conj of it), lx, ly: of the 1D second differences (L = lx + ly).
+    P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected."""
     ny, nx = uh.shape[1], uh.shape[2]
     for j in range(ny):
-        b = sy[j]
+        b = ay[j]
+        bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
-            a = sx[i]
+            a = ax[i]
             wx = uh[0, j, i] + half_dt * rh[0, j, i]
             wy = uh[1, j, i] + half_dt * rh[1, j, i]
-            d2 = a * a + b * b
-            if d2 > 0.0:            # k in {0, N/2} on both axes: left unprojected
+            d2 = a.real * a.real + a.imag * a.imag + bb
+            if d2 > 0.0:
                 q = (a * wx + b * wy) / d2
-                wx -= a * q
-                wy -= b * q
+                wx -= a.conjugate() * q
+                wy -= b.conjugate() * q
             d = 1.0 / (1.0 - half_dt * nu * (lx[i] + ly[j]))
             wx *= d
             wy *= d
@@ -65,23 +121,24 @@ def spectral_half(uh, rh, out_uh, out_inv, sx, sy, lx, ly, half_dt, nu, scale):
 
 
 @njit(cache=True, fastmath=True)
-def spectral_full(uh, rh, out_inv, ph, store_p, sx, sy, lx, ly, dt, nu, rho, scale):
-    """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; pressure p̂ from the projection."""
+def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale):
+    """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; p̂ = −ρ q/Δt from the projection."""
     ny, nx = uh.shape[1], uh.shape[2]
     for j in range(ny):
-        b = sy[j]
+        b = ay[j]
+        bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
-            a = sx[i]
+            a = ax[i]
             e = 0.5 * dt * nu * (lx[i] + ly[j])
             wx = (1.0 + e) * uh[0, j, i] + dt * rh[0, j, i]
             wy = (1.0 + e) * uh[1, j, i] + dt * rh[1, j, i]
-            d2 = a * a + b * b
+            d2 = a.real * a.real + a.imag * a.imag + bb
             if d2 > 0.0:
                 q = (a * wx + b * wy) / d2
-                wx -= a * q
-                wy -= b * q
+                wx -= a.conjugate() * q
+                wy -= b.conjugate() * q
                 if store_p:
-                    ph[j, i] = -1j * rho * q / dt
+                    ph[j, i] = -rho * q / dt
             elif store_p:
                 ph[j, i] = 0.0
             d = 1.0 / (1.0 - e)
@@ -122,7 +179,12 @@ class Fluid:
     def _rhs(self, vel, force):
         has_f = force is not None
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
-        umax = advection_rhs(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], self.grid.h)
+        g = self.grid
+        if g.staggered:
+            umax = advection_rhs_mac(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h,
+                                     g.nxt, g.prv)
+        else:
+            umax = advection_rhs(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h)
         self.plans.forward(0)
         self.plans.forward(1)
         return umax
@@ -131,7 +193,7 @@ class Fluid:
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self.max_u = self._rhs(self.u, force)
-        spectral_half(self.uh, self._c, self.uh_half, self._c, g.sx, g.sy, g.lx, g.ly, 0.5 * dt, self.nu,
+        spectral_half(self.uh, self._c, self.uh_half, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu,
                       self._scale)
         self.plans.inverse("u_half", 0)
         self.plans.inverse("u_half", 1)
@@ -140,7 +202,7 @@ class Fluid:
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
         g = self.grid
         self._rhs(self.u_half, force)
-        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.sx, g.sy, g.lx, g.ly, dt,
+        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly, dt,
                       self.nu, self.rho, self._scale)
         self.plans.inverse("u", 0)
         self.plans.inverse("u", 1)
@@ -154,7 +216,10 @@ class Fluid:
         return np.fft.irfft2(self.ph, s=self.grid.shape)
 
     def vorticity(self):
+        """ω = ∂v/∂x − ∂u/∂y (collocated: at the nodes; staggered: at the cell corners ((i+½)h, (j+½)h))."""
         u, v, h = self.u[0], self.u[1], self.grid.h
+        if self.grid.staggered:
+            return ((np.roll(v, -1, 1) - v) - (np.roll(u, -1, 0) - u)) / h
         return ((np.roll(v, -1, 1) - np.roll(v, 1, 1)) - (np.roll(u, -1, 0) - np.roll(u, 1, 0))) / (2 * h)
 
     def fft_time_probe(self, repeats=50):

@@ -33,10 +33,19 @@ def _save_wisdom():
         pass
 
 
-class Grid:
-    """N×N collocated periodic grid of side `length`; nodes at x_i = i·h."""
+LAYOUTS = ("staggered", "collocated")
 
-    def __init__(self, n, length=1.0):
+
+class Grid:
+    """N×N periodic grid of side `length`; nodes at x_i = i·h. Layout 'collocated': u, v, p at the nodes;
+    'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
+    `offsets[c]` = (x, y) offset in units of h of velocity component c."""
+
+    def __init__(self, n, length=1.0, layout="staggered"):
+        if layout not in LAYOUTS:
+            raise ValueError(f"unknown grid layout {layout!r}; choose one of {LAYOUTS}")
+        self.layout, self.staggered = layout, layout == "staggered"
+        self.offsets = np.array([[0.5, 0.0], [0.0, 0.5]]) if self.staggered else np.zeros((2, 2))
         self.n = int(n)
         self.length = float(length)
         self.h = self.length / self.n
@@ -51,6 +60,18 @@ class Grid:
         # exact zeros where sin(2πk/N) vanishes (k = 0, N/2)
         self.sx[np.abs(self.sx) < 1e-12 / self.h] = 0.0
         self.sy[np.abs(self.sy) < 1e-12 / self.h] = 0.0
+        if self.staggered:   # backward difference faces -> centres: (1 − e^{−iθ})/h
+            self.ax = (1 - np.exp(-2j * np.pi * kx / self.n)) / self.h
+            self.ay = (1 - np.exp(-2j * np.pi * ky / self.n)) / self.h
+        else:                # centred D0: i·sin(θ)/h
+            self.ax, self.ay = 1j * self.sx, 1j * self.sy
+        self.ax, self.ay = np.ascontiguousarray(self.ax), np.ascontiguousarray(self.ay)
+        self.nxt = np.roll(np.arange(self.n), -1)
+        self.prv = np.roll(np.arange(self.n), 1)
+
+    def component_coords(self, c):
+        """(x, y) 1D coordinates of the nodes of velocity component c."""
+        return self.x + self.offsets[c, 0] * self.h, self.x + self.offsets[c, 1] * self.h
 
     @property
     def shape(self):

@@ -73,7 +73,7 @@ class IBModel(FluidModel):
 
     def step(self, dt):
         g, fl, h = self.grid, self.fluid, self.grid.h
-        delta.interpolate(fl.u[0], fl.u[1], self.X, self.U, self.kid, h)
+        delta.interpolate(fl.u[0], fl.u[1], self.X, self.U, self.kid, h, g.offsets)
         np.multiply(self.U, 0.5 * dt, out=self.X_half)
         self.X_half += self.X
         t_half = self.t + 0.5 * dt
@@ -81,10 +81,10 @@ class IBModel(FluidModel):
             d(self, t_half, dt)
         self.compute_forces(self.X_half, t_half)
         delta.zero_footprint(self._X_spread, self.f[0], self.f[1], h)
-        delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid)
+        delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid, g.offsets)
         self._X_spread[...] = self.X_half
         fl.half_step(dt, self.f)
-        delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h)
+        delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h, g.offsets)
         self.X += dt * self.U
         fl.full_step(dt, self.f)
         self.t += dt
@@ -123,4 +123,4 @@ class IBModel(FluidModel):
 
 
 def make_grid(cfg):
-    return Grid(cfg["grid"]["n"], cfg["grid"]["length"])
+    return Grid(cfg["grid"]["n"], cfg["grid"]["length"], cfg["grid"]["layout"])

@@ -24,8 +24,12 @@ def test_cosine_first_moment_nonzero():
     assert abs((r * delta.phi_numpy(r, "cosine")).sum()) > 1e-3
 
 
+OFFSETS = {"collocated": np.zeros((2, 2)), "staggered": np.array([[0.5, 0.0], [0.0, 0.5]])}
+
+
+@pytest.mark.parametrize("layout", sorted(OFFSETS))
 @pytest.mark.parametrize("name", sorted(delta.KERNELS))
-def test_spread_interpolate_adjoint(name):
+def test_spread_interpolate_adjoint(name, layout):
     rng = np.random.default_rng(1)
     n, h = 32, 1.0 / 32
     kid = delta.kernel_id(name)
@@ -33,9 +37,9 @@ def test_spread_interpolate_adjoint(name):
     F = rng.standard_normal((50, 2))
     u, v = rng.standard_normal((n, n)), rng.standard_normal((n, n))
     fx, fy = np.zeros((n, n)), np.zeros((n, n))
-    delta.spread(X, F, fx, fy, h, kid)
+    delta.spread(X, F, fx, fy, h, kid, OFFSETS[layout])
     U = np.zeros((50, 2))
-    delta.interpolate(u, v, X, U, kid, h)
+    delta.interpolate(u, v, X, U, kid, h, OFFSETS[layout])
     lhs = np.sum(fx * u + fy * v) * h * h
     rhs = np.sum(F * U)
     assert abs(lhs - rhs) < 1e-12 * max(1, abs(lhs))
@@ -54,7 +58,7 @@ def test_interpolation_order():
         exact = np.sin(2 * np.pi * X[:, 0]) * np.cos(2 * np.pi * X[:, 1])
         for name in delta.KERNELS:
             U = np.zeros((2, 2))
-            delta.interpolate(u, u, X, U, delta.kernel_id(name), h)
+            delta.interpolate(u, u, X, U, delta.kernel_id(name), h, OFFSETS['collocated'])
             errs[name].append(np.abs(U[:, 0] - exact).max())
     p = np.log2(np.array(errs["peskin4"][:-1]) / np.array(errs["peskin4"][1:]))
     assert np.all(p > 1.8), errs

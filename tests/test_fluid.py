@@ -1,12 +1,16 @@
 """Navier-Stokes core against the exact Taylor-Green vortex: second order in space and time."""
 import numpy as np
+import pytest
 
 from solver.config import resolve
 from solver.run import prepare
 
 
-def tg_error(n, t_end=1.0):
-    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": n, "length": 2 * np.pi},
+LAYOUTS = ["staggered", "collocated"]
+
+
+def tg_error(n, layout, t_end=1.0):
+    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": n, "length": 2 * np.pi, "layout": layout},
                    "fluid": {"mu": 0.05}, "time": {"dt": float(2 * np.pi / n / 2), "t_end": t_end},
                    "output": {"every": 1000000}})
     scene, sim = prepare(cfg)
@@ -16,15 +20,17 @@ def tg_error(n, t_end=1.0):
     return rec.data["error_linf"][-1]
 
 
-def test_taylor_green_second_order():
-    errs = [tg_error(n) for n in (32, 64, 128)]
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_taylor_green_second_order(layout):
+    errs = [tg_error(n, layout) for n in (32, 64, 128)]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(orders >= 1.9), (errs, orders)
-    assert errs[1] < 1e-4  # numerics.md: 7.25e-5 at N = 64
+    assert errs[1] < 1e-4  # numerics.md (collocated): 7.25e-5 at N = 64
 
 
-def test_kinetic_energy_decays_at_viscous_rate():
-    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": 64, "length": 2 * np.pi},
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_kinetic_energy_decays_at_viscous_rate(layout):
+    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": 64, "length": 2 * np.pi, "layout": layout},
                    "fluid": {"mu": 0.05}, "time": {"dt": 0.02, "t_end": 1.0}, "output": {"every": 5}})
     scene, sim = prepare(cfg)
     sim.run()
@@ -34,8 +40,9 @@ def test_kinetic_energy_decays_at_viscous_rate():
     assert np.max(np.abs(ke / expected - 1)) < 2e-3
 
 
-def test_divergence_free_after_step():
-    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": 32, "length": 1.0},
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_divergence_free_after_step(layout):
+    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": 32, "length": 1.0, "layout": layout},
                    "time": {"dt": 0.001, "t_end": 0.01}})
     scene, sim = prepare(cfg)
     fl = scene.model.fluid
@@ -45,6 +52,8 @@ def test_divergence_free_after_step():
     f[...] = rng.standard_normal(f.shape)
     fl.step(0.001, f)
     u, v, h = fl.u[0], fl.u[1], scene.model.grid.h
-    div = (np.roll(u, -1, 1) - np.roll(u, 1, 1) + np.roll(v, -1, 0) - np.roll(v, 1, 0)) / (2 * h)
-    # only the unprojected k ∈ {0, N/2} modes may carry divergence; D0 annihilates them anyway
+    if layout == "staggered":   # compact MAC divergence at the cell centres
+        div = (u - np.roll(u, 1, 1) + v - np.roll(v, 1, 0)) / h
+    else:                       # centred D0 (the unprojected k ∈ {0, N/2} modes are in its kernel)
+        div = (np.roll(u, -1, 1) - np.roll(u, 1, 1) + np.roll(v, -1, 0) - np.roll(v, 1, 0)) / (2 * h)
     assert np.abs(div).max() < 1e-9 * np.abs(u).max() / h

@@ -157,7 +157,7 @@ def build(cfg):
     area0 = polygon_area(geo.outer) - polygon_area(geo.inner)
 
     def sample(m):
-        delta.interpolate(m.fluid.u[0], m.fluid.u[1], sec, Usec, kid, h)
+        delta.interpolate(m.fluid.u[0], m.fluid.u[1], sec, Usec, kid, h, grid.offsets)
         u_mean = -Usec[:, 0].mean()            # top section: the wave's direction is −x
         diam = np.linalg.norm(m.X[fo] - m.X[fi], axis=1)
         area = polygon_area(m.X[outer]) - polygon_area(m.X[inner])

@@ -9,10 +9,12 @@ SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_ope
 
 
 def exact(grid, amplitude, nu, t):
+    """Exact (u, v) at the nodes of each velocity component (staggered or collocated)."""
     k = 2 * np.pi / grid.length
-    X, Y = np.meshgrid(grid.x, grid.x)
     F = amplitude * np.exp(-2 * nu * k * k * t)
-    return np.sin(k * X) * np.cos(k * Y) * F, -np.cos(k * X) * np.sin(k * Y) * F
+    Xu, Yu = np.meshgrid(*grid.component_coords(0))
+    Xv, Yv = np.meshgrid(*grid.component_coords(1))
+    return np.sin(k * Xu) * np.cos(k * Yu) * F, -np.cos(k * Xv) * np.sin(k * Yv) * F
 
 
 def build(cfg):
