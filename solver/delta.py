@@ -38,6 +38,17 @@ def phi_numpy(r, name):
 def _weights(xk, h, n, kid, idx, w):
     s = xk / h
     i0 = int(math.floor(s)) - 1
+    if kid == 0:   # cosine kernel: cos(π(r0 − m)/2) = (c, s, −c, −s) for m = 0..3, one sincos per axis
+        a = 0.5 * math.pi * (s - i0)
+        c = 0.25 * math.cos(a)
+        sn = 0.25 * math.sin(a)
+        w[0] = 0.25 + c
+        w[1] = 0.25 + sn
+        w[2] = 0.25 - c
+        w[3] = 0.25 - sn
+        for m in range(4):
+            idx[m] = (i0 + m) % n
+        return
     for m in range(4):
         i = i0 + m
         w[m] = phi(s - i, kid)

@@ -41,8 +41,41 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
     return umax
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im, ip):
+    uc = u[j, i]
+    ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
+    vc = v[j, i]
+    vn, vs, ve, vw = v[jp, i], v[jm, i], v[j, ip], v[j, im]
+    vse = v[jm, ip]
+    unw = u[jp, im]
+    # u-momentum at ((i+½)h, jh): advective form + divergence form (cell-centre and corner averages)
+    vt = 0.5 * (vc + ve)
+    vb = 0.5 * (vs + vse)
+    adv = uc * (ue - uw) + 0.5 * (vt + vb) * (un - us)
+    ucE = 0.5 * (uc + ue)
+    ucW = 0.5 * (uw + uc)
+    div = (ucE * ucE - ucW * ucW) + (vt * 0.5 * (uc + un) - vb * 0.5 * (us + uc))
+    nx = c2 * adv + c1 * div
+    # v-momentum at (ih, (j+½)h)
+    ur = 0.5 * (uc + un)
+    ul = 0.5 * (uw + unw)
+    adv = 0.5 * (ur + ul) * (ve - vw) + vc * (vn - vs)
+    vcN = 0.5 * (vc + vn)
+    vcS = 0.5 * (vs + vc)
+    div = (vcN * vcN - vcS * vcS) + (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
+    ny = c2 * adv + c1 * div
+    if has_force:
+        rx[j, i] = fx[j, i] * inv_rho - nx
+        ry[j, i] = fy[j, i] * inv_rho - ny
+    else:
+        rx[j, i] = -nx
+        ry[j, i] = -ny
+    return max(abs(uc), abs(vc))
+
+
 @njit(cache=True, fastmath=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, nxt, prv):
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
     N = ½[(u·∇)u + ∇·(uu)] with second-order averages; returns max |u|_∞."""
     n = u.shape[0]
@@ -50,51 +83,19 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, nxt, prv):
     c1 = 0.5 / h
     umax = 0.0
     for j in range(n):
-        jp = nxt[j]
-        jm = prv[j]
-        for i in range(n):
-            ip = nxt[i]
-            im = prv[i]
-            uc = u[j, i]
-            ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
-            vc = v[j, i]
-            vn, vs, ve, vw = v[jp, i], v[jm, i], v[j, ip], v[j, im]
-            # u-momentum at ((i+½)h, jh)
-            vbar = 0.25 * (vc + ve + v[jm, i] + v[jm, ip])
-            adv = uc * (ue - uw) + vbar * (un - us)
-            ucE = 0.5 * (uc + ue)
-            ucW = 0.5 * (uw + uc)
-            vt = 0.5 * (vc + ve)
-            vb = 0.5 * (v[jm, i] + v[jm, ip])
-            div = 2.0 * (ucE * ucE - ucW * ucW) + 2.0 * (vt * 0.5 * (uc + un) - vb * 0.5 * (us + uc))
-            nx = c2 * adv + 0.5 * c1 * div
-            # v-momentum at (ih, (j+½)h)
-            ubar = 0.25 * (uc + uw + u[jp, i] + u[jp, im])
-            adv = ubar * (ve - vw) + vc * (vn - vs)
-            vcN = 0.5 * (vc + vn)
-            vcS = 0.5 * (vs + vc)
-            ur = 0.5 * (uc + un)
-            ul = 0.5 * (uw + u[jp, im])
-            div = 2.0 * (vcN * vcN - vcS * vcS) + 2.0 * (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
-            ny = c2 * adv + 0.5 * c1 * div
-            if has_force:
-                rx[j, i] = fx[j, i] * inv_rho - nx
-                ry[j, i] = fy[j, i] * inv_rho - ny
-            else:
-                rx[j, i] = -nx
-                ry[j, i] = -ny
-            a = abs(uc)
-            b = abs(vc)
-            if a > umax:
-                umax = a
-            if b > umax:
-                umax = b
+        jm = j - 1 if j > 0 else n - 1
+        jp = j + 1 if j < n - 1 else 0
+        umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, 0, n - 1, 1))
+        for i in range(1, n - 1):
+            umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, i - 1,
+                                      i + 1))
+        umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, n - 1, n - 2, 0))
     return umax
 
 
 @njit(cache=True, fastmath=True)
-def spectral_half(uh, rh, out_uh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
-    """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L); also writes û½·scale into the inverse-FFT buffer.
+def spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
+    """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L), written (× scale) into the inverse-FFT buffer only.
     ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
     gradient is −conj of it), lx, ly: of the 1D second differences (L = lx + ly).
     P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected."""
@@ -111,13 +112,9 @@ def spectral_half(uh, rh, out_uh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
                 q = (a * wx + b * wy) / d2
                 wx -= a.conjugate() * q
                 wy -= b.conjugate() * q
-            d = 1.0 / (1.0 - half_dt * nu * (lx[i] + ly[j]))
-            wx *= d
-            wy *= d
-            out_uh[0, j, i] = wx
-            out_uh[1, j, i] = wy
-            out_inv[0, j, i] = wx * scale
-            out_inv[1, j, i] = wy * scale
+            d = scale / (1.0 - half_dt * nu * (lx[i] + ly[j]))
+            out_inv[0, j, i] = wx * d
+            out_inv[1, j, i] = wy * d
 
 
 @njit(cache=True, fastmath=True)
@@ -159,7 +156,6 @@ class Fluid:
         self.u = grid.real_array(2)          # uⁿ (physical)
         self.u_half = grid.real_array(2)     # u½ (physical)
         self.uh = grid.spectral_array(2)     # ûⁿ (unnormalised r2c of uⁿ)
-        self.uh_half = grid.spectral_array(2)
         self._r = grid.real_array(2)         # real FFT input buffers (right-hand sides)
         self._c = grid.spectral_array(2)     # spectral FFT buffers
         self.ph = grid.spectral_array()
@@ -181,8 +177,7 @@ class Fluid:
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
         if g.staggered:
-            umax = advection_rhs_mac(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h,
-                                     g.nxt, g.prv)
+            umax = advection_rhs_mac(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h)
         else:
             umax = advection_rhs(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h)
         self.plans.forward(0)
@@ -193,7 +188,7 @@ class Fluid:
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self.max_u = self._rhs(self.u, force)
-        spectral_half(self.uh, self._c, self.uh_half, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu,
+        spectral_half(self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu,
                       self._scale)
         self.plans.inverse("u_half", 0)
         self.plans.inverse("u_half", 1)

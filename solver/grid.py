@@ -66,8 +66,6 @@ class Grid:
         else:                # centred D0: i·sin(θ)/h
             self.ax, self.ay = 1j * self.sx, 1j * self.sy
         self.ax, self.ay = np.ascontiguousarray(self.ax), np.ascontiguousarray(self.ay)
-        self.nxt = np.roll(np.arange(self.n), -1)
-        self.prv = np.roll(np.arange(self.n), 1)
 
     def component_coords(self, c):
         """(x, y) 1D coordinates of the nodes of velocity component c."""
