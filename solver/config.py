@@ -101,6 +101,8 @@ COMMON = {
                    lo=0, lo_open=True, units="T"),
         "t_end": Spec("number", 1.0, "end time (racetrack: maximum number of beats)", lo=0, lo_open=True,
                       units="T"),
+        "dt_scale": Spec("number", 1.0, "multiplier of the chosen dt (time-refinement studies)", lo=0, hi=1,
+                         lo_open=True),
         "cfl": Spec("number", 0.5, "advective CFL number |u|Δt/h allowed by dt: auto", lo=0, hi=1,
                     lo_open=True),
         "safety": Spec("number", 0.7, "safety factor on the structural limits", lo=0, hi=1, lo_open=True),

@@ -22,6 +22,7 @@ def prepare(cfg, out=None):
     u_scale = cfg["time"]["u_scale"] if cfg["time"]["u_scale"] != "auto" else scene.u_scale
     h = m.grid.h if hasattr(m, "grid") else 1.0
     dt, binding, limits = choose_dt(cfg["time"], m.dt_limits(), h, u_scale)
+    dt *= cfg["time"]["dt_scale"]
     t_end = cfg["time"]["t_end"]
     if scene.period:   # whole number of steps per beat so beat averages are exact
         per_beat = math.ceil(scene.period / dt - 1e-9)

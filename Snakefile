@@ -1,0 +1,17 @@
+# heartpump: Battista & Miller valveless-pumping study. Wiring only; logic lives in workflow/ and analysis/.
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/reduce.smk"
+include: "workflow/rules/verify.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        "results/tables/mean_velocity.csv",
+        "results/tables/combined.nc",
+        FIGURES,
+        "results/report.md",

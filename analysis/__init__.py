@@ -1,0 +1,1 @@
+"""heartpump analysis: sweep grids, reductions of run NetCDFs to tables, figures and the report."""

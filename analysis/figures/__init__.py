@@ -1,0 +1,1 @@
+"""One module per figure; each reads run NetCDFs or the table and writes PNG + PDF."""

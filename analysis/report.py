@@ -1,0 +1,140 @@
+"""results/report.md: figures with the rule that made them, the table, the measured trends against the
+paper's claims (stated from the data), and the verification sections when they were run."""
+import os
+
+import numpy as np
+import pandas as pd
+
+FIGURE_RULES = {
+    "fhn_waves": ("fig_fhn_waves", "FHN travelling waves for each D (fhn_cable runs: no fluid, no structure)."),
+    "geometry": ("fig_geometry", "Racetrack geometry: stiff parts black, flexible red, pericardium blue, "
+                                 "muscle springs grey, measuring cross-section green."),
+    "mean_ustar_vs_stiffness": ("fig_mean_ustar", "Time-averaged U* against the stiffness multiplier."),
+    "mean_ustar_vs_wo": ("fig_mean_ustar", "Time-averaged U* against Wo for each D."),
+    "work_precision": ("convergence_table", "Error against wall time, refinement in N and in dt."),
+    "work_precision_fhn": ("convergence_table", "FHN cable alone: front-speed error against wall time."),
+    "stability": ("stability_table", "Largest stable fixed dt (bisection) against stiffness, with dt auto."),
+}
+
+
+def _rule(name):
+    if name.startswith("ustar_time"):
+        return "fig_ustar_time", f"U*(t) at the top cross-section, {name.split('_')[-1]}, lines for Wo."
+    if name.startswith("ustar_diff"):
+        return "fig_ustar_diff", f"U*(t) at the top cross-section, {name.split('_')[-1]}, lines for D."
+    return FIGURE_RULES[name]
+
+
+def md_table(df, cols, fmt="{:.4g}"):
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, r in df[cols].iterrows():
+        lines.append("| " + " | ".join(fmt.format(v) if isinstance(v, (float, np.floating)) else str(v)
+                                       for v in r) + " |")
+    return "\n".join(lines)
+
+
+def trends(df):
+    """Claims of the paper, each answered from the table."""
+    out = []
+    base = df[df.stiffness == 1.0]
+    wo_values = sorted(base.Wo.unique())
+    winners = []
+    for Wo in wo_values:
+        g = base[base.Wo == Wo]
+        if len(g) > 1:
+            best = g.loc[g.mean_u_star.idxmax()]
+            winners.append((Wo, best.D, best.mean_u_star))
+    if winners:
+        n100 = sum(1 for _, D, _ in winners if D == max(base.D))
+        out.append(f"- *Paper: D = 100 gives the most bulk flow.* Largest mean U* per Wo: "
+                   + ", ".join(f"Wo = {Wo:g} -> D = {D:g} ({u:+.3f})" for Wo, D, u in winners)
+                   + f". The largest D wins at {n100} of {len(winners)} Wo values.")
+    for D in sorted(base.D.unique()):
+        g = base[base.D == D].sort_values("Wo")
+        if len(g) > 2:
+            best = g.loc[g.mean_u_star.idxmax()]
+            out.append(f"- D = {D:g}: mean U* is largest at Wo = {best.Wo:g} ({best.mean_u_star:+.3f}); "
+                       f"range {g.mean_u_star.min():+.3f} … {g.mean_u_star.max():+.3f} over Wo = "
+                       f"{g.Wo.min():g} … {g.Wo.max():g}.")
+    if len(base.D.unique()) > 1:
+        lo, hi = base[base.D == base.D.min()], base[base.D == base.D.max()]
+        m = pd.merge(lo, hi, on="Wo", suffixes=("_lo", "_hi"))
+        if len(m):
+            ratio = np.abs(m.mean_u_star_hi) / np.maximum(np.abs(m.mean_u_star_lo), 1e-12)
+            out.append(f"- *Paper: the maximum for D = 100 is near Wo ≈ 0.8; D = 0.1 gives little bulk flow "
+                       f"regardless of Wo.* |U*(D = {base.D.max():g})| / |U*(D = {base.D.min():g})| per Wo: "
+                       + ", ".join(f"{w:g}: {r:.2g}" for w, r in zip(m.Wo, ratio)) + ".")
+    st = df[df.stiffness != 1.0]
+    if len(st):
+        Wo = st.Wo.iloc[0]
+        g = df[df.Wo == Wo]
+        for D in sorted(st.D.unique()):
+            s = g[g.D == D].sort_values("stiffness")
+            if len(s) > 1:
+                out.append(f"- Stiffness sweep, D = {D:g}, Wo = {Wo:g}: mean U* from {s.mean_u_star.min():+.3f} to "
+                           f"{s.mean_u_star.max():+.3f} (at stiffness {s.loc[s.mean_u_star.idxmax()].stiffness:g}).")
+        out.append("  *Paper: a non-linear dependence on stiffness, without considerably more flow.*")
+    out.append(f"- Leakage: the enclosed tube area drifted by at most {100 * df.area_drift.abs().max():.2f} % "
+               f"over a run (median {100 * df.area_drift.abs().median():.2f} %).")
+    nonper = df[df.periodic_tolerance_met < 1]
+    out.append(f"- {len(df) - len(nonper)} of {len(df)} runs reached the periodic-state tolerance; "
+               + ("not periodic at the maximum beat count: " + ", ".join(
+                   f"(D {r.D:g}, Wo {r.Wo:g}, s {r.stiffness:g})" for r in nonper.itertuples()) if len(nonper) else
+                  "all did."))
+    return out
+
+
+def verification(paths):
+    out = []
+    conv = paths.get("convergence")
+    if conv and os.path.exists(conv):
+        df = pd.read_csv(conv)
+        out += ["## Error against run time (`snakemake convergence`)", "",
+                "![work precision](figures/work_precision.png)", "", "Rule `convergence_table`.", "",
+                md_table(df, ["case", "path", "level", "N", "dt", "wall_time_s", "mean_u_star",
+                              "err_mean_vs_richardson", "rel_l2_ustar_vs_finest", "observed_order"]), ""]
+        fhn = paths.get("convergence_fhn")
+        if fhn and os.path.exists(fhn):
+            out += ["![work precision FHN](figures/work_precision_fhn.png)", "",
+                    md_table(pd.read_csv(fhn), ["case", "path", "dx", "dt", "wall_time_s", "front_speed",
+                                                "err_vs_richardson", "observed_order"]), ""]
+    st = paths.get("stability")
+    if st and os.path.exists(st):
+        df = pd.read_csv(st)
+        out += ["## Stability on stiff and extreme cases (`snakemake stability`)", "",
+                "![stability](figures/stability.png)", "", "Rules `stability_case`, `stability_bisect`, "
+                "`stability_table`.", "",
+                f"{int(df.completed.sum())} of {len(df)} cases completed with dt: auto; the others stopped "
+                "cleanly with the guard's message (no result file).", "",
+                md_table(df.assign(reason=df.reason.str.slice(0, 70)),
+                         ["stiffness", "Wo", "D", "completed", "dt", "max_cfl", "area_drift", "max_occlusion",
+                          "reason"]), ""]
+        bis = paths.get("stability_bisection")
+        if bis and os.path.exists(bis):
+            b = pd.read_csv(bis)
+            out += [md_table(b, ["stiffness", "Wo", "dt", "limit_combined", "largest_stable_dt",
+                                 "auto_over_largest_stable", "formula_over_largest_stable", "dt_binding"]), "",
+                    f"dt auto runs at {b.auto_over_largest_stable.min():.2f}–{b.auto_over_largest_stable.max():.2f} "
+                    "of the largest stable fixed step found by bisection.", ""]
+    return out
+
+
+def write(table_csv, figure_names, out_path, verification_paths=None):
+    df = pd.read_csv(table_csv)
+    lines = ["# heartpump report", "",
+             "Generated by `snakemake` (rule `report`). U* = U/(d f) at the top cross-section, positive in the "
+             "direction of the activation wave; means are over the final beats after the transient and include "
+             "the stimulus spike at the start of each beat (`mean_u_star_no_spike` drops it).", "",
+             "## Measured trends against the paper's claims", ""] + trends(df) + ["", "## Figures", ""]
+    for name in figure_names:
+        rule, caption = _rule(name)
+        lines += [f"### {name}", "", f"![{name}](figures/{name}.png)", "", f"{caption} Rule `{rule}`.", ""]
+    lines += ["## Table (`results/tables/mean_velocity.csv`, rule `reduce`)", "",
+              md_table(df, ["D", "Wo", "stiffness", "N", "mean_u_star", "std_u_star", "peak_forward_u_star",
+                            "peak_backward_u_star", "net_volume_per_beat", "beats_used", "periodic_tolerance_met",
+                            "max_occlusion", "area_drift", "wall_time_s"]), ""]
+    lines += verification(verification_paths or {})
+    tmp = out_path + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    os.replace(tmp, out_path)

@@ -1,0 +1,51 @@
+"""Stiff and extreme cases: run with dt: auto and report completion or the guard's reason; bisect the
+largest stable fixed dt and compare it with the auto estimate and the explicit limit formulas."""
+import math
+
+import numpy as np
+
+from solver.config import resolve
+from solver.run import prepare
+from solver.timestep import BlowUp
+
+
+def attempt(raw, steps=None):
+    """Run raw config in-process. Returns a dict: completed, reason, max CFL, drift, occlusion, dt, limits."""
+    cfg = resolve(raw)
+    scene, sim = prepare(cfg)
+    if steps is not None:
+        sim.n_steps = min(sim.n_steps, steps)
+    out = {"dt": sim.dt, "dt_binding": sim.binding,
+           **{f"limit_{k.strip('_')}": v for k, v in sim.limits.items()}}
+    try:
+        sim.run()
+        out.update(completed=1, reason=sim.stop_reason)
+    except BlowUp as e:
+        out.update(completed=0, reason=str(e))
+    rec = scene.recorders[0]
+    data = rec.data
+    out["max_cfl"] = float(sim.max_cfl)
+    if "area_change" in data and data["area_change"]:
+        vals = np.array(data["area_change"], float)
+        out["area_drift"] = float(vals[np.isfinite(vals)][-1]) if np.isfinite(vals).any() else math.nan
+        occ = np.array(data["occlusion"], float)
+        out["max_occlusion"] = float(np.nanmax(occ)) if np.isfinite(occ).any() else math.nan
+    out["steps"] = int(scene.model.steps)
+    return out
+
+
+def largest_stable_dt(raw, dt_auto, iterations=5, probe_steps=2000, hi_factor=8.0):
+    """Bisection (in log dt) between the auto step (must be stable) and hi_factor × auto."""
+    def stable(dt):
+        r = dict(raw)
+        r["time"] = {**raw.get("time", {}), "dt": float(dt), "t_end": float(dt * probe_steps)}
+        return attempt(r, probe_steps)["completed"] == 1
+    lo, hi = dt_auto, hi_factor * dt_auto
+    if not stable(lo):
+        return {"largest_stable_dt": math.nan, "smallest_unstable_dt": lo, "auto_stable": 0}
+    if stable(hi):
+        return {"largest_stable_dt": hi, "smallest_unstable_dt": math.nan, "auto_stable": 1}
+    for _ in range(iterations):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return {"largest_stable_dt": lo, "smallest_unstable_dt": hi, "auto_stable": 1}

@@ -1,0 +1,61 @@
+# Default study: the paper's sweeps at the default resolution (N = 128), sized to finish within about an
+# hour on a 2-core machine with `snakemake --cores 2`. Every key is described in config/README.md and in
+# workflow/schemas/config.schema.yaml.
+
+# Base racetrack configuration shared by every sweep point (any solver key; validated by the solver).
+base:
+  scene:
+    type: racetrack
+    muscle: {k_m: auto}
+    beats: {min: 4, tol: 0.05, average: 2, transient: 1}
+  grid: {n: 128}
+  time: {dt: auto, t_end: 14.0, checkpoint_every: 120.0}   # t_end = the maximum number of beats
+  output: {every: 10}
+
+# Named sweeps: each is the product of its lists; the union is simulated once per unique point.
+sweeps:
+  wo_sweep:                       # U* against Wo, and the U*(t) figures
+    D: [0.1, 1.0, 10.0, 100.0]
+    Wo: [0.1, 0.3, 0.8, 1.0, 3.0, 10.0, 30.0]
+    stiffness: [1.0]
+  stiffness_sweep:                # U* against the stiffness multiplier in the suction-like regime
+    D: [0.1, 0.25, 0.5, 0.75, 1.0]
+    Wo: [1.0]
+    stiffness: [0.25, 0.5, 1.0, 2.0, 4.0]
+
+# Per-point overrides of any base key: `match` selects points (all given axes equal), `set` overrides.
+overrides: []
+
+# The FHN travelling-wave figure (fhn_cable scene: no fluid, no structure).
+fhn_waves:
+  D: [0.1, 1.0, 10.0, 100.0]
+  beats: 1.0
+
+# Which runs the time-series figures show.
+figures:
+  ustar_time_D: [0.1, 100.0]          # one figure per D, lines for ustar_time_Wo
+  ustar_time_Wo: [0.1, 1.0, 10.0]
+  ustar_diff_Wo: [0.1, 10.0]          # one figure per Wo, lines for ustar_diff_D
+  ustar_diff_D: [0.1, 1.0, 10.0, 100.0]
+  stiffness_Wo: 1.0
+  beats_shown: 3                      # final beats shown in U*(t) figures
+
+# Error against run time (`snakemake convergence`).
+convergence:
+  cases:                              # reference cases (default stiffness)
+    - {D: 100.0, Wo: 1.0}
+    - {D: 0.1, Wo: 1.0}
+  n: [64, 128, 256]
+  dt_factors: [1.0, 0.5, 0.25]        # × the auto step, at the default N
+  beats: 3                            # fixed beat count for every refinement run
+  fhn_dx: [4.0, 2.0, 1.0, 0.5, 0.25]  # FHN cable refinement (D = 100 and D = 1, FHN length units)
+  fhn_dt: [0.1, 0.05, 0.025, 0.0125]  # FHN step (FHN time units)
+
+# Stability on stiff and extreme cases (`snakemake stability`).
+stability:
+  stiffness: [1.0, 10.0, 100.0, 1000.0]
+  Wo: [0.1, 30.0, 100.0]
+  D: [0.1, 100.0, 1000.0]
+  beats: 0.25                         # simulated beats per probe
+  bisection_steps: 5                  # bisection iterations for the largest stable fixed dt
+  bisection_D: 100.0

@@ -1,0 +1,37 @@
+# CI smoke study: a tiny coarse grid, a fraction of a beat, every rule exercised. Use with
+#   snakemake --cores 2 -d TMPDIR --configfile config/smoke.yaml --replace-workflow-config
+base:
+  scene:
+    type: racetrack
+    beats: {min: 1, average: 1, transient: 0}
+  grid: {n: 64}
+  time: {dt: auto, t_end: 0.1}
+  output: {every: 10}
+sweeps:
+  wo_sweep: {D: [0.1, 100.0], Wo: [0.1, 1.0, 10.0], stiffness: [1.0]}
+  stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0]}
+overrides:
+  - {match: {Wo: 10.0}, set: {output.every: 5}}
+fhn_waves: {D: [0.1, 100.0], beats: 0.2}
+figures:
+  ustar_time_D: [0.1, 100.0]
+  ustar_time_Wo: [0.1, 1.0, 10.0]
+  ustar_diff_Wo: [0.1, 10.0]
+  ustar_diff_D: [0.1, 100.0]
+  stiffness_Wo: 1.0
+  beats_shown: 1
+convergence:
+  cases: [{D: 100.0, Wo: 1.0}]
+  n: [48, 64]
+  dt_factors: [1.0, 0.5]
+  beats: 0.05
+  fhn_dx: [2.0, 1.0]
+  fhn_dt: [0.05, 0.025]
+stability:
+  stiffness: [1.0]
+  Wo: [1.0]
+  D: [100.0]
+  beats: 0.02
+  bisection_steps: 1
+  bisection_D: 100.0
+report: {verification: true}

@@ -1,0 +1,46 @@
+# Validate the config first, then turn the named sweeps into one table of unique run points.
+import math
+
+import pandas as pd
+from snakemake.utils import Paramspace, validate
+
+validate(config, "../schemas/config.schema.yaml")
+
+from analysis.grid import check_base, estimate_minutes, fmt, run_config, sweep_table  # noqa: E402
+
+check_base(config)                       # solver-level validation of `base` before any job starts
+POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
+paramspace = Paramspace(POINTS, filename_params="*")
+RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
+FLOAT = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+FIGFMT = ["png", "pdf"]
+
+
+wildcard_constraints:
+    D=FLOAT,
+    Wo=FLOAT,
+    stiffness=FLOAT,
+
+
+def run_path(D, Wo, stiffness):
+    return f"results/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_stiffness~{fmt(stiffness)}.nc"
+
+
+def runs_where(**axes):
+    """Run files of the grid points matching all given axis values."""
+    sel = POINTS
+    for k, v in axes.items():
+        sel = sel[sel[k] == float(v)]
+    return [run_path(r.D, r.Wo, r.stiffness) for r in sel.itertuples()]
+
+
+def figure_files(name):
+    return expand("results/figures/{name}.{ext}", name=name, ext=FIGFMT)
+
+
+FIG = config.get("figures", {})
+FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
+                + [f"ustar_time_D~{fmt(D)}" for D in FIG.get("ustar_time_D", [0.1, 100.0])]
+                + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG.get("ustar_diff_Wo", [0.1, 10.0])])
+FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
+

@@ -1,0 +1,98 @@
+# Every figure of the paper's Results (PNG + PDF), the geometry figure and the generated report.
+
+
+rule fig_fhn_waves:
+    input:
+        expand("results/fhn/D~{D}.nc", D=[fmt(D) for D in config["fhn_waves"]["D"]]),
+    output:
+        figure_files("fhn_waves"),
+    log:
+        "results/logs/figures/fhn_waves.log",
+    params:
+        figure="fhn_waves",
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_geometry:
+    output:
+        figure_files("geometry"),
+    log:
+        "results/logs/figures/geometry.log",
+    params:
+        figure="geometry",
+        solver=run_config(config, 100.0, 1.0, 1.0),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_ustar_time:
+    input:
+        lambda wc: [run_path(wc.D, Wo, 1.0) for Wo in FIG.get("ustar_time_Wo", [0.1, 1.0, 10.0])],
+    output:
+        figure_files("ustar_time_D~{D}"),
+    log:
+        "results/logs/figures/ustar_time_D~{D}.log",
+    params:
+        figure="ustar_time",
+        beats=FIG.get("beats_shown", 3),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_ustar_diff:
+    input:
+        lambda wc: [run_path(D, wc.Wo, 1.0) for D in FIG.get("ustar_diff_D", [0.1, 1.0, 10.0, 100.0])],
+    output:
+        figure_files("ustar_diff_Wo~{Wo}"),
+    log:
+        "results/logs/figures/ustar_diff_Wo~{Wo}.log",
+    params:
+        figure="ustar_diff",
+        beats=FIG.get("beats_shown", 3),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_mean_ustar:
+    input:
+        "results/tables/mean_velocity.csv",
+    output:
+        figure_files("mean_ustar_vs_{axis}"),
+    log:
+        "results/logs/figures/mean_ustar_vs_{axis}.log",
+    wildcard_constraints:
+        axis="stiffness|wo",
+    params:
+        figure="mean_ustar",
+        stiffness_Wo=FIG.get("stiffness_Wo", 1.0),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule report:
+    input:
+        table="results/tables/mean_velocity.csv",
+        figures=FIGURES,
+        verification=VERIFICATION_FOR_REPORT,
+    output:
+        "results/report.md",
+    log:
+        "results/logs/report.log",
+    params:
+        figures=FIGURE_NAMES,
+        config=config,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/report.py"

@@ -1,0 +1,15 @@
+# Many run NetCDFs -> one table and one combined NetCDF.
+
+
+rule reduce:
+    input:
+        RUNS,
+    output:
+        csv="results/tables/mean_velocity.csv",
+        nc="results/tables/combined.nc",
+    log:
+        "results/logs/reduce.log",
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/reduce.py"

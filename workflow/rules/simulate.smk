@@ -1,0 +1,41 @@
+# One racetrack simulation per grid point; one FHN cable run per D of the wave figure.
+
+
+rule simulate:
+    output:
+        f"results/runs/{paramspace.wildcard_pattern}.nc",
+    log:
+        f"results/logs/simulate/{paramspace.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/simulate/{paramspace.wildcard_pattern}.tsv"
+    params:
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
+    threads: 1
+    resources:
+        runtime=lambda wc: estimate_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
+        mem_mb=2000,
+    group:
+        "simulate"
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
+rule fhn_cable:
+    output:
+        "results/fhn/D~{D}.nc",
+    log:
+        "results/logs/fhn/D~{D}.log",
+    params:
+        solver=lambda wc: {"scene": {"type": "fhn_cable", "D": float(wc.D)},
+                           "time": {"t_end": float(config["fhn_waves"]["beats"])},
+                           "output": {"every": 16}},
+    threads: 1
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"

@@ -1,0 +1,124 @@
+# Verification targets: `snakemake convergence` (error against run time) and `snakemake stability`.
+CONV = config.get("convergence", {})
+STAB = config.get("stability", {})
+N_DEFAULT = config["base"].get("grid", {}).get("n", 128)
+CONV_CASES = [(fmt(c["D"]), fmt(c["Wo"])) for c in CONV.get("cases", [{"D": 100.0, "Wo": 1.0}])]
+CONV_LEVELS = sorted({(n, fmt(1.0)) for n in CONV.get("n", [64, 128, 256])}
+                     | {(N_DEFAULT, fmt(f)) for f in CONV.get("dt_factors", [1.0, 0.5, 0.25])})
+CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for D, Wo in CONV_CASES
+             for n, s in CONV_LEVELS]
+STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
+                    s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])],
+                    D=[fmt(x) for x in STAB.get("D", [100.0])])
+STAB_BISECT = expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}.json",
+                     s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])])
+CONV_OUT = ["results/tables/convergence.csv", "results/tables/convergence_fhn.csv",
+            *figure_files("work_precision"), *figure_files("work_precision_fhn")]
+STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.csv", *figure_files("stability")]
+# the report includes the verification sections when report.verification is true (the default)
+VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config.get("report", {}).get("verification", True) else []
+
+
+rule convergence:
+    input:
+        CONV_OUT,
+
+
+rule stability:
+    input:
+        STAB_OUT,
+
+
+rule convergence_run:
+    output:
+        "results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.nc",
+    log:
+        "results/logs/convergence/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.log",
+    wildcard_constraints:
+        n=r"\d+",
+        dts=FLOAT,
+    params:
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, 1.0, {
+            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), "time.t_end": float(CONV.get("beats", 3)),
+            "scene.beats.min": int(math.ceil(CONV.get("beats", 3))), "scene.beats.average": 1}),
+    threads: 1
+    resources:
+        runtime=lambda wc: int(30 * (int(wc.n) / 128) ** 3 / float(wc.dts)) + 10,
+        mem_mb=3000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
+rule convergence_table:
+    input:
+        CONV_RUNS,
+    output:
+        CONV_OUT,
+    log:
+        "results/logs/convergence/table.log",
+    params:
+        cases=CONV_CASES,
+        levels=CONV_LEVELS,
+        n_default=N_DEFAULT,
+        fhn_dx=CONV.get("fhn_dx", [4.0, 2.0, 1.0, 0.5, 0.25]),
+        fhn_dt=CONV.get("fhn_dt", [0.1, 0.05, 0.025, 0.0125]),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/convergence.py"
+
+
+rule stability_case:
+    output:
+        "results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
+    log:
+        "results/logs/stability/stiffness~{s}_Wo~{Wo}_D~{D}.log",
+    params:
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.s, {"time.t_end": float(STAB.get("beats", 0.25)),
+                                                                 "scene.beats.min": 1000}),
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    group:
+        "stability"
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/stability.py"
+
+
+rule stability_bisect:
+    output:
+        "results/stability/bisect/stiffness~{s}_Wo~{Wo}.json",
+    log:
+        "results/logs/stability/bisect_stiffness~{s}_Wo~{Wo}.log",
+    params:
+        solver=lambda wc: run_config(config, STAB.get("bisection_D", 100.0), wc.Wo, wc.s, {"scene.beats.min": 1000}),
+        iterations=STAB.get("bisection_steps", 5),
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    group:
+        "stability"
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/stability.py"
+
+
+rule stability_table:
+    input:
+        cases=STAB_CASES,
+        bisect=STAB_BISECT,
+    output:
+        STAB_OUT,
+    log:
+        "results/logs/stability/table.log",
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/stability_table.py"

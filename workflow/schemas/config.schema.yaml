@@ -1,0 +1,88 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  heartpump study configuration. `base` is a solver config (validated again, key by key, by the solver);
+  the rest describes the sweeps, figures and verification targets.
+type: object
+additionalProperties: false
+properties:
+  base:
+    type: object
+    description: Solver configuration shared by every racetrack run (see `python -m solver --help`).
+    default: {scene: {type: racetrack}, grid: {n: 128}, time: {t_end: 14.0}}
+  sweeps:
+    type: object
+    description: Named sweeps; each is the product of its D, Wo and stiffness lists.
+    default: {}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [D, Wo, stiffness]
+      properties:
+        D: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: FHN diffusivities}
+        Wo: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: Womersley numbers}
+        stiffness: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1,
+                    description: multipliers of the reference stretching and bending stiffness}
+  overrides:
+    type: array
+    description: Per-point overrides; `match` (D, Wo, stiffness values) selects points, `set` maps dotted solver keys to values.
+    default: []
+    items:
+      type: object
+      required: [match, set]
+      additionalProperties: false
+      properties:
+        match: {type: object, description: "axis -> value, e.g. {Wo: 10.0}"}
+        set: {type: object, description: "dotted key -> value, e.g. {time.t_end: 30.0}"}
+  fhn_waves:
+    type: object
+    description: The FHN travelling-wave figure (fhn_cable runs).
+    default: {D: [0.1, 1.0, 10.0, 100.0], beats: 1.0}
+    additionalProperties: false
+    properties:
+      D: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 1.0, 10.0, 100.0], description: diffusivities shown}
+      beats: {type: number, exclusiveMinimum: 0, default: 1.0, description: simulated beats}
+  figures:
+    type: object
+    description: Which runs the time-series and stiffness figures show (each must be in a sweep).
+    default: {}
+    additionalProperties: false
+    properties:
+      ustar_time_D: {type: array, items: {type: number}, default: [0.1, 100.0], description: one U*(t) figure per D}
+      ustar_time_Wo: {type: array, items: {type: number}, default: [0.1, 1.0, 10.0], description: Wo lines in those figures}
+      ustar_diff_Wo: {type: array, items: {type: number}, default: [0.1, 10.0], description: one U*(t) figure per Wo}
+      ustar_diff_D: {type: array, items: {type: number}, default: [0.1, 1.0, 10.0, 100.0], description: D lines in those figures}
+      stiffness_Wo: {type: number, default: 1.0, description: Wo of the stiffness figure}
+      beats_shown: {type: integer, minimum: 1, default: 3, description: final beats shown in U*(t) figures}
+  convergence:
+    type: object
+    description: Error against run time (snakemake convergence).
+    default: {}
+    additionalProperties: false
+    properties:
+      cases: {type: array, default: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 1.0}], description: reference cases,
+              items: {type: object, required: [D, Wo], properties: {D: {type: number}, Wo: {type: number}}}}
+      n: {type: array, items: {type: integer, minimum: 16}, default: [64, 128, 256], description: grid sizes}
+      dt_factors: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, default: [1.0, 0.5, 0.25], description: fractions of the auto step at the default N}
+      beats: {type: number, exclusiveMinimum: 0, default: 3, description: fixed number of beats of every refinement run}
+      fhn_dx: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [4.0, 2.0, 1.0, 0.5, 0.25], description: FHN cable spacings}
+      fhn_dt: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 0.05, 0.025, 0.0125], description: FHN time steps}
+  stability:
+    type: object
+    description: Stiff and extreme cases (snakemake stability).
+    default: {}
+    additionalProperties: false
+    properties:
+      stiffness: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [1.0, 10.0, 100.0, 1000.0], description: stiffness multipliers}
+      Wo: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 30.0, 100.0], description: Womersley numbers}
+      D: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 100.0, 1000.0], description: FHN diffusivities}
+      beats: {type: number, exclusiveMinimum: 0, default: 0.25, description: simulated beats per case}
+      bisection_steps: {type: integer, minimum: 1, default: 5, description: bisection iterations for the largest stable dt}
+      bisection_D: {type: number, exclusiveMinimum: 0, default: 100.0, description: D of the bisection probes}
+  report:
+    type: object
+    description: Contents of results/report.md.
+    default: {verification: true}
+    additionalProperties: false
+    properties:
+      verification: {type: boolean, default: true, description: include the convergence and stability sections (runs those targets)}
+required: [base, sweeps]

@@ -1,0 +1,9 @@
+"""Snakemake adapter: table + figures (+ verification tables) -> results/report.md."""
+import logging
+import os
+
+from analysis.report import write
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
+ver = {os.path.splitext(os.path.basename(p))[0]: p for p in snakemake.input.verification if p.endswith(".csv")}
+write(snakemake.input.table, snakemake.params.figures, snakemake.output[0], ver)

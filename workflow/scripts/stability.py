@@ -1,0 +1,19 @@
+"""Snakemake adapter: one stability case (dt: auto) or one bisection of the largest stable fixed dt."""
+import json
+import logging
+
+from analysis.stability import attempt, largest_stable_dt
+from solver.__main__ import setup_logging
+
+setup_logging(snakemake.log[0])
+raw = snakemake.params.solver
+wc = dict(snakemake.wildcards)
+if snakemake.rule == "stability_case":
+    out = {**wc, **attempt(raw)}
+else:
+    probe = attempt({**raw, "time": {**raw.get("time", {}), "t_end": 0.001}})   # the auto dt and limit formulas
+    out = {**wc, **{k: v for k, v in probe.items() if k.startswith("limit_") or k in ("dt", "dt_binding")}}
+    out.update(largest_stable_dt(raw, probe["dt"], snakemake.params.iterations))
+logging.getLogger("solver").info("result: %s", out)
+with open(snakemake.output[0], "w") as fh:
+    json.dump(out, fh, indent=1)
