@@ -45,7 +45,7 @@ SCHEMA = {
                     lo=0, lo_open=True, units="M T-2"),
         "k_ref": Spec("number", 5000.0, "k_m at Wo = womersley_ref when k_m is auto", lo=0, lo_open=True),
         "womersley_ref": Spec("number", 1.0, "Wo at which auto k_m equals k_ref", lo=0, lo_open=True),
-        "viscous_exponent": Spec("number", 0.5, "α of the auto rule k_m = k_ref·max(1, μ/μ_ref)^α", lo=0, hi=2),
+        "viscous_exponent": Spec("number", 0.34, "α of the auto rule k_m = k_ref·max(1, μ/μ_ref)^α (fitted: equal occlusion at Wo = 0.1, 0.3, 1)", lo=0, hi=2),
         "rest_length": Spec("number", 0.25, "muscle rest length as a fraction of d", lo=0, hi=1),
     },
     "fhn": fhn_schema(),

@@ -1,0 +1,96 @@
+"""The Snakemake workflow: lint, dry runs (default, paper, SLURM profile) and a real smoke study."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def smk(*args, cwd=ROOT, timeout=900):
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", os.path.join(ROOT, "Snakefile"), *args],
+                          cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def test_lint_clean():
+    p = smk("--lint")
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.mark.parametrize("cfg", ["config.yaml", "paper.yaml"])
+def test_dry_run(tmp_path, cfg):
+    p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", cfg),
+            "--replace-workflow-config")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "rule simulate" in p.stdout and "rule report" in p.stdout
+
+
+def test_dry_run_verification_targets(tmp_path):
+    p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", "config.yaml"),
+            "--replace-workflow-config", "convergence", "stability")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "convergence_run" in p.stdout and "stability_bisect" in p.stdout
+
+
+def test_dry_run_slurm_profile(tmp_path):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    p = smk("-n", "-d", str(tmp_path), "--workflow-profile", os.path.join(ROOT, "workflow", "profiles", "slurm"),
+            "--configfile", os.path.join(ROOT, "config", "paper.yaml"), "--replace-workflow-config", "--jobs", "200")
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_bad_sweep_config_refused(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
+                   "sweeps: {s: {D: [0.1], Wo: [-1.0], stiffness: [1.0]}}\n")
+    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad), "--replace-workflow-config")
+    assert p.returncode != 0
+    assert "Wo" in (p.stdout + p.stderr)
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    d = tmp_path_factory.mktemp("smoke")
+    p = smk("--cores", "2", "-d", str(d), "--configfile", os.path.join(ROOT, "config", "smoke.yaml"),
+            "--replace-workflow-config")
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    return d
+
+
+def test_smoke_table_and_figures(smoke):
+    res = smoke / "results"
+    df = pd.read_csv(res / "tables" / "mean_velocity.csv")
+    assert len(df) == 7
+    for col in ("mean_u_star", "std_u_star", "peak_forward_u_star", "peak_backward_u_star",
+                "net_volume_per_beat", "wall_time_s"):
+        assert np.all(np.isfinite(df[col])), col
+    names = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
+             "ustar_time_D~100.0", "ustar_diff_Wo~0.1", "ustar_diff_Wo~10.0", "work_precision",
+             "work_precision_fhn", "stability"]
+    for n in names:
+        for ext in ("png", "pdf"):
+            f = res / "figures" / f"{n}.{ext}"
+            assert f.exists() and f.stat().st_size > 1000, f
+    ds = xr.open_dataset(res / "tables" / "combined.nc")
+    assert set(ds.mean_u_star.dims) == {"D", "Wo", "stiffness"}
+    report = (res / "report.md").read_text()
+    assert "Measured trends" in report and "stability" in report.lower() and "rule `reduce`" in report
+    for n in names:
+        assert f"figures/{n}.png" in report
+
+
+def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):
+    extra = tmp_path / "more.yaml"
+    text = open(os.path.join(ROOT, "config", "smoke.yaml")).read().replace(
+        "stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0]}",
+        "stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0, 2.0]}")
+    extra.write_text(text)
+    p = smk("-n", "-d", str(smoke), "--configfile", str(extra), "--replace-workflow-config")
+    assert p.returncode == 0, p.stderr
+    sims = [l for l in p.stdout.splitlines() if l.strip().startswith("rule simulate")]
+    assert len(sims) == 1, p.stdout          # only the new stiffness point is simulated
+    assert "stiffness~2.0" in p.stdout
