@@ -19,6 +19,25 @@ def _describe(tree, prefix=""):
     return lines
 
 
+def keys_markdown():
+    """Markdown table of every solver key (common sections and each scene): meaning, units, default, range."""
+    from .scenes import SCENES
+
+    def rows(tree, prefix=""):
+        out = []
+        for k, v in tree.items():
+            if isinstance(v, dict):
+                out += rows(v, prefix + k + ".")
+            else:
+                out.append(f"| `{prefix + k}` | {v.desc} | {v.units} | `{v.default!r}` | {v.range_text()} |")
+        return out
+    head = ["| key | meaning | units | default | allowed |", "|---|---|---|---|---|"]
+    text = ["### Common solver keys", ""] + head + rows(COMMON)
+    for name, m in SCENES.items():
+        text += ["", f"### `scene.type: {name}`", ""] + head + rows(m.SCHEMA, "scene.")
+    return "\n".join(text)
+
+
 def parser():
     from .scenes import SCENES
     keys = "\n".join(_describe(COMMON))
@@ -36,6 +55,7 @@ def parser():
                    help="override a config key (value parsed as YAML); repeatable")
     r.add_argument("--resume", action="store_true", help="continue from OUT.nc.ckpt.npz if it exists")
     r.add_argument("--log", default=None, help="also write the log to this file")
+    sub.add_parser("keys", help="print every config key as a markdown table")
     d = sub.add_parser("draw", help="draw the scene geometry")
     d.add_argument("config")
     d.add_argument("--out", required=True, help="PNG/PDF path")
@@ -43,8 +63,8 @@ def parser():
     return p
 
 
-def setup_logging(logfile=None):
-    handlers = [logging.StreamHandler(sys.stderr)]
+def setup_logging(logfile=None, console=True):
+    handlers = [logging.StreamHandler(sys.stderr)] if console else []
     if logfile:
         handlers.append(logging.FileHandler(logfile))
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s", handlers=handlers,
@@ -53,6 +73,9 @@ def setup_logging(logfile=None):
 
 def main(argv=None):
     args = parser().parse_args(argv)
+    if args.command == "keys":
+        print(keys_markdown())
+        return 0
     setup_logging(getattr(args, "log", None))
     try:
         cfg = load(args.config, args.set)

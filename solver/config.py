@@ -103,7 +103,7 @@ COMMON = {
                       units="T"),
         "dt_scale": Spec("number", 1.0, "multiplier of the chosen dt (time-refinement studies)", lo=0, hi=1,
                          lo_open=True),
-        "cfl": Spec("number", 0.5, "advective CFL number |u|Δt/h allowed by dt: auto", lo=0, hi=1,
+        "cfl": Spec("number", 0.5, "advective CFL number max(u)·Δt/h allowed by dt: auto", lo=0, hi=1,
                     lo_open=True),
         "safety": Spec("number", 0.7, "safety factor on the structural limits", lo=0, hi=1, lo_open=True),
         "u_scale": Spec("number_or_auto", "auto", "velocity scale for the CFL part of dt: auto", lo=0,

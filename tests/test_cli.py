@@ -39,3 +39,9 @@ def test_help_documents_options():
     assert p.returncode == 0
     for key in ("grid.n", "time.dt", "output.fields", "scene.womersley", "scene.D", "run", "draw"):
         assert key in p.stdout, key
+
+
+def test_config_readme_is_current():
+    from analysis.config_docs import text
+    with open(f"{ROOT}/config/README.md") as fh:
+        assert fh.read() == text(), "config/README.md is stale: run python -m analysis.config_docs"

@@ -6,7 +6,7 @@ from solver.__main__ import setup_logging
 from solver.config import resolve
 from solver.run import run
 
-setup_logging(snakemake.log[0])
+setup_logging(snakemake.log[0], console=False)
 try:
     run(resolve(snakemake.params.solver), snakemake.output[0], resume=True)
 except Exception:

@@ -5,7 +5,7 @@ import logging
 from analysis.stability import attempt, largest_stable_dt
 from solver.__main__ import setup_logging
 
-setup_logging(snakemake.log[0])
+setup_logging(snakemake.log[0], console=False)
 raw = snakemake.params.solver
 wc = dict(snakemake.wildcards)
 if snakemake.rule == "stability_case":
