@@ -4,14 +4,20 @@ import math
 
 import numpy as np
 
-from solver.config import resolve
+from solver.config import ConfigError, resolve
 from solver.run import prepare
 from solver.timestep import BlowUp
 
 
 def attempt(raw, steps=None):
-    """Run raw config in-process. Returns a dict: completed, reason, max CFL, drift, occlusion, dt, limits."""
-    cfg = resolve(raw)
+    """Run raw config in-process. Returns a dict: completed, reason, max CFL, drift, occlusion, dt, limits.
+    A config the solver refuses gives completed = 0 and the refusal as the reason (nothing is run)."""
+    try:
+        cfg = resolve(raw)
+    except ConfigError as e:
+        return {"completed": 0, "reason": "refused: " + "; ".join(e.errors), "dt": math.nan, "max_cfl": math.nan,
+                "area_drift": math.nan, "max_occlusion": math.nan, "steps": 0, "dt_binding": "",
+                "limit_combined": math.nan}
     scene, sim = prepare(cfg)
     if steps is not None:
         sim.n_steps = min(sim.n_steps, steps)
@@ -41,6 +47,8 @@ def largest_stable_dt(raw, dt_auto, iterations=5, probe_steps=2000, hi_factor=8.
         r["time"] = {**raw.get("time", {}), "dt": float(dt), "t_end": float(dt * probe_steps)}
         return attempt(r, probe_steps)["completed"] == 1
     lo, hi = dt_auto, hi_factor * dt_auto
+    if not math.isfinite(dt_auto):
+        return {"largest_stable_dt": math.nan, "smallest_unstable_dt": math.nan, "auto_stable": 0}
     if not stable(lo):
         return {"largest_stable_dt": math.nan, "smallest_unstable_dt": lo, "auto_stable": 0}
     if stable(hi):

@@ -27,9 +27,9 @@ convergence:
   beats: 0.05
   fhn_dx: [2.0, 1.0]
   fhn_dt: [0.05, 0.025]
-stability:
+stability:                      # two cases: one runs, one (Wo = 2000 > 1000) must be refused cleanly
   stiffness: [1.0]
-  Wo: [1.0]
+  Wo: [1.0, 2000.0]
   D: [100.0]
   beats: 0.02
   bisection_steps: 1

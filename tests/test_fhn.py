@@ -17,17 +17,22 @@ def crossing(cable, level=0.5):
     return s[i] + (v[i] - level) / (v[i] - v[i + 1]) * cable.dx
 
 
-def nagumo_speed(dx, D=1.0, a=0.1, dt=0.005, t1=20.0, t2=40.0):
-    p = FHNParams(D, v_a=a, epsilon=0.0, gamma=0.5, stimulus=0.0)
-    L = 120.0
-    c = Cable(p, L, int(round(L / dx)), (0.0, 0.01), dt)
-    c.v[c.s < 20] = 1.0
+def front_speed(c, t1, t2):
+    """Speed of the rightmost v = 0.5 crossing between times t1 and t2."""
     pos = {}
     for target in (t1, t2):
         while c.t < target - 1e-9:
             c.step()
         pos[target] = crossing(c)
     return (pos[t2] - pos[t1]) / (t2 - t1)
+
+
+def nagumo_speed(dx, D=1.0, a=0.1, dt=0.005, t1=20.0, t2=40.0):
+    p = FHNParams(D, v_a=a, epsilon=0.0, gamma=0.5, stimulus=0.0)
+    L = 120.0
+    c = Cable(p, L, int(round(L / dx)), (0.0, 0.01), dt)
+    c.v[c.s < 20] = 1.0
+    return front_speed(c, t1, t2)
 
 
 def test_nagumo_front_speed_and_convergence():
@@ -45,12 +50,7 @@ def fhn_front_speed(D, dx=0.2, t1=20.0, t2=50.0):
     L = 60.0 * math.sqrt(D)
     c = Cable(p, L, int(round(L / dx)), (0.0, 0.01), 0.01)
     c.v[c.s < 3 * math.sqrt(D)] = 1.0
-    pos = {}
-    for target in (t1, t2):
-        while c.t < target - 1e-9:
-            c.step()
-        pos[target] = crossing(c)
-    return (pos[t2] - pos[t1]) / (t2 - t1)
+    return front_speed(c, t1, t2)
 
 
 def test_fhn_speed_scales_with_sqrt_D():
