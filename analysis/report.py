@@ -46,7 +46,7 @@ def trends(df):
             winners.append((Wo, best.D, best.mean_u_star))
     if winners:
         n100 = sum(1 for _, D, _ in winners if D == max(base.D))
-        out.append(f"- *Paper: D = 100 gives the most bulk flow.* Largest mean U* per Wo: "
+        out.append("- *Paper: D = 100 gives the most bulk flow.* Largest mean U* per Wo: "
                    + ", ".join(f"Wo = {Wo:g} -> D = {D:g} ({u:+.3f})" for Wo, D, u in winners)
                    + f". The largest D wins at {n100} of {len(winners)} Wo values.")
     for D in sorted(base.D.unique()):

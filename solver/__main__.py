@@ -9,14 +9,17 @@ from .config import COMMON, ConfigError, load
 EXIT_CONFIG, EXIT_BLOWUP = 2, 3
 
 
-def _describe(tree, prefix=""):
-    lines = []
+def _walk(tree, prefix=""):
+    """(dotted key, Spec) for every leaf of a schema tree."""
     for k, v in tree.items():
         if isinstance(v, dict):
-            lines += _describe(v, prefix + k + ".")
+            yield from _walk(v, prefix + k + ".")
         else:
-            lines.append(f"  {prefix + k:28s} {v.desc} (default {v.default!r}; {v.range_text()})")
-    return lines
+            yield prefix + k, v
+
+
+def _describe(tree, prefix=""):
+    return [f"  {key:28s} {v.desc} (default {v.default!r}; {v.range_text()})" for key, v in _walk(tree, prefix)]
 
 
 def keys_markdown():
@@ -24,13 +27,8 @@ def keys_markdown():
     from .scenes import SCENES
 
     def rows(tree, prefix=""):
-        out = []
-        for k, v in tree.items():
-            if isinstance(v, dict):
-                out += rows(v, prefix + k + ".")
-            else:
-                out.append(f"| `{prefix + k}` | {v.desc} | {v.units} | `{v.default!r}` | {v.range_text()} |")
-        return out
+        return [f"| `{key}` | {v.desc} | {v.units} | `{v.default!r}` | {v.range_text()} |"
+                for key, v in _walk(tree, prefix)]
     head = ["| key | meaning | units | default | allowed |", "|---|---|---|---|---|"]
     text = ["### Common solver keys", ""] + head + rows(COMMON)
     for name, m in SCENES.items():

@@ -38,21 +38,56 @@ def phi_numpy(r, name):
 def _weights(xk, h, n, kid, idx, w):
     s = xk / h
     i0 = int(math.floor(s)) - 1
-    if kid == 0:   # cosine kernel: cos(π(r0 − m)/2) = (c, s, −c, −s) for m = 0..3, one sincos per axis
-        a = 0.5 * math.pi * (s - i0)
-        c = 0.25 * math.cos(a)
-        sn = 0.25 * math.sin(a)
-        w[0] = 0.25 + c
-        w[1] = 0.25 + sn
-        w[2] = 0.25 - c
-        w[3] = 0.25 - sn
-        for m in range(4):
-            idx[m] = (i0 + m) % n
-        return
+    iw = i0 % n
     for m in range(4):
-        i = i0 + m
-        w[m] = phi(s - i, kid)
-        idx[m] = i % n
+        w[m] = phi(s - (i0 + m), kid)
+        idx[m] = iw
+        iw += 1
+        if iw == n:
+            iw = 0
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _cos_set(i0, c, sn, n, idx, w):
+    """Cosine-kernel weights from cos/sin of a = π(s − i0)/2: cos(π(r0 − m)/2) = (c, s, −c, −s)."""
+    w[0] = 0.25 + 0.25 * c
+    w[1] = 0.25 + 0.25 * sn
+    w[2] = 0.25 - 0.25 * c
+    w[3] = 0.25 - 0.25 * sn
+    i = i0 % n                       # one integer modulo, then wrap by comparison
+    for m in range(4):
+        idx[m] = i
+        i += 1
+        if i == n:
+            i = 0
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _weights_pair(xk, h, n, kid, off0, off1, idx0, w0, idx1, w1):
+    """Weights of one coordinate for the two velocity components (offsets off0, off1 ∈ {0, ½} in units of h).
+    Cosine kernel: one sincos serves both (a half-cell shift is a rotation by π/4)."""
+    if kid != 0:
+        _weights(xk - off0 * h, h, n, kid, idx0, w0)
+        _weights(xk - off1 * h, h, n, kid, idx1, w1)
+        return
+    s = xk / h
+    i0 = int(math.floor(s)) - 1
+    a = 0.5 * math.pi * (s - i0)
+    c = math.cos(a)
+    sn = math.sin(a)
+    r = 0.7071067811865476
+    if s - math.floor(s) >= 0.5:           # s − ½ keeps the stencil start: angle a − π/4
+        ih, ch, sh = i0, (c + sn) * r, (sn - c) * r
+    else:                                  # the stencil starts one node earlier: angle a + π/4
+        ih, ch, sh = i0 - 1, (c - sn) * r, (sn + c) * r
+    if off0 == 0.0:
+        _cos_set(i0, c, sn, n, idx0, w0)
+    else:
+        _cos_set(ih, ch, sh, n, idx0, w0)
+    if off1 == 0.0:
+        _cos_set(i0, c, sn, n, idx1, w1)
+    else:
+        _cos_set(ih, ch, sh, n, idx1, w1)
 
 
 @njit(cache=True, fastmath=True)
@@ -61,48 +96,46 @@ def spread(X, F, fx, fy, h, kid, off):
     nodes of component c (zero on a collocated grid, (½, 0) and (0, ½) on a MAC grid)."""
     n = fx.shape[0]
     inv_h2 = 1.0 / (h * h)
-    ix = np.empty(4, np.int64)
-    iy = np.empty(4, np.int64)
-    wx = np.empty(4)
-    wy = np.empty(4)
-    for c in range(2):
-        f = fx if c == 0 else fy
-        ox = off[c, 0] * h
-        oy = off[c, 1] * h
-        for k in range(X.shape[0]):
-            _weights(X[k, 0] - ox, h, n, kid, ix, wx)
-            _weights(X[k, 1] - oy, h, n, kid, iy, wy)
-            g = F[k, c] * inv_h2
-            for b in range(4):
-                j = iy[b]
-                gb = g * wy[b]
-                for a in range(4):
-                    f[j, ix[a]] += gb * wx[a]
+    ix0, ix1, iy0, iy1 = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
+    wx0, wx1, wy0, wy1 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    for k in range(X.shape[0]):
+        _weights_pair(X[k, 0], h, n, kid, off[0, 0], off[1, 0], ix0, wx0, ix1, wx1)
+        _weights_pair(X[k, 1], h, n, kid, off[0, 1], off[1, 1], iy0, wy0, iy1, wy1)
+        gx = F[k, 0] * inv_h2
+        gy = F[k, 1] * inv_h2
+        for b in range(4):
+            j0 = iy0[b]
+            j1 = iy1[b]
+            gb0 = gx * wy0[b]
+            gb1 = gy * wy1[b]
+            for a in range(4):
+                fx[j0, ix0[a]] += gb0 * wx0[a]
+                fy[j1, ix1[a]] += gb1 * wx1[a]
 
 
 @njit(cache=True, fastmath=True)
 def interpolate(u, v, X, U, kid, h, off):
     """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h); offsets as in spread."""
     n = u.shape[0]
-    ix = np.empty(4, np.int64)
-    iy = np.empty(4, np.int64)
-    wx = np.empty(4)
-    wy = np.empty(4)
-    for c in range(2):
-        g = u if c == 0 else v
-        ox = off[c, 0] * h
-        oy = off[c, 1] * h
-        for k in range(X.shape[0]):
-            _weights(X[k, 0] - ox, h, n, kid, ix, wx)
-            _weights(X[k, 1] - oy, h, n, kid, iy, wy)
-            s = 0.0
-            for b in range(4):
-                j = iy[b]
-                sb = 0.0
-                for a in range(4):
-                    sb += g[j, ix[a]] * wx[a]
-                s += sb * wy[b]
-            U[k, c] = s
+    ix0, ix1, iy0, iy1 = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
+    wx0, wx1, wy0, wy1 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    for k in range(X.shape[0]):
+        _weights_pair(X[k, 0], h, n, kid, off[0, 0], off[1, 0], ix0, wx0, ix1, wx1)
+        _weights_pair(X[k, 1], h, n, kid, off[0, 1], off[1, 1], iy0, wy0, iy1, wy1)
+        su = 0.0
+        sv = 0.0
+        for b in range(4):
+            j0 = iy0[b]
+            j1 = iy1[b]
+            bu = 0.0
+            bv = 0.0
+            for a in range(4):
+                bu += u[j0, ix0[a]] * wx0[a]
+                bv += v[j1, ix1[a]] * wx1[a]
+            su += bu * wy0[b]
+            sv += bv * wy1[b]
+        U[k, 0] = su
+        U[k, 1] = sv
 
 
 @njit(cache=True, fastmath=True)

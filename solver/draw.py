@@ -4,7 +4,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 COLOURS = {"rigid_outer": "k", "rigid_inner": "k", "flexible_outer": "r", "flexible_inner": "r",
            "pericardium": "b", "membrane": "r"}

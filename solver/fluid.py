@@ -9,6 +9,17 @@ from .grid import FFTPlans
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny):
+    """r = f/ρ − N at one node (f omitted for a fluid without structure)."""
+    if has_force:
+        rx[j, i] = fx[j, i] * inv_rho - nx
+        ry[j, i] = fy[j, i] * inv_rho - ny
+    else:
+        rx[j, i] = -nx
+        ry[j, i] = -ny
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
     uc = u[j, i]
     vc = v[j, i]
@@ -16,12 +27,7 @@ def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
     ve, vw, vn, vs = v[j, ip], v[j, im], v[jp, i], v[jm, i]
     nx = c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
     ny = c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
-    if has_force:
-        rx[j, i] = fx[j, i] * inv_rho - nx
-        ry[j, i] = fy[j, i] * inv_rho - ny
-    else:
-        rx[j, i] = -nx
-        ry[j, i] = -ny
+    _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny)
     return max(abs(uc), abs(vc))
 
 
@@ -65,12 +71,7 @@ def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im,
     vcS = 0.5 * (vs + vc)
     div = (vcN * vcN - vcS * vcS) + (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
     ny = c2 * adv + c1 * div
-    if has_force:
-        rx[j, i] = fx[j, i] * inv_rho - nx
-        ry[j, i] = fy[j, i] * inv_rho - ny
-    else:
-        rx[j, i] = -nx
-        ry[j, i] = -ny
+    _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny)
     return max(abs(uc), abs(vc))
 
 

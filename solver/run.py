@@ -1,9 +1,7 @@
 """One run: config -> scene -> dt policy -> Simulation -> NetCDF (atomic). Used by the CLI and the workflow."""
 import logging
 import math
-import os
 
-import numpy as np
 import xarray as xr
 
 from .output import build_dataset, write_atomic
@@ -37,7 +35,7 @@ def prepare(cfg, out=None):
     sim = Simulation(m, dt, n_steps, scene.recorders, scene.stop_rules, binding=binding,
                      log_every=cfg["time"]["log_every"], checkpoint=ckpt,
                      checkpoint_every=cfg["time"]["checkpoint_every"], label=cfg["scene"]["type"],
-                     beat_period=scene.period)
+                     beat_period=scene.period, u_runaway=1e3 * u_scale if u_scale else None)
     sim.limits = limits
     return scene, sim
 

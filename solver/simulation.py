@@ -1,7 +1,6 @@
 """Simulation: the clock, stop rules, scheduled callbacks (recorders), guard, progress and checkpoints
 around a model that only knows `step(Δt)`."""
 import logging
-import math
 import os
 import sys
 import time

@@ -3,7 +3,6 @@ implicit-diffusion stability, muscle coupling."""
 import math
 
 import numpy as np
-import pytest
 
 from solver.config import resolve
 from solver.fhn import Cable, FHNParams, muscle_stiffness

@@ -5,9 +5,16 @@ import pandas as pd
 from .style import USTAR, save, subplots
 
 
-def _errorbars(ax, sub, x, label, k):
-    ax.errorbar(sub[x], sub["mean_u_star"], yerr=sub["err"], marker="o", ms=4, capsize=2, color=f"C{k}",
-                label=label)
+def _lines(ax, df, x, D_values):
+    """One errorbar line of mean U* against column x per D; returns the rows drawn."""
+    drawn = []
+    for k, D in enumerate(D_values):
+        sub = df[df.D == D].sort_values(x)
+        if len(sub) > 1:
+            ax.errorbar(sub[x], sub["mean_u_star"], yerr=sub["err"], marker="o", ms=4, capsize=2, color=f"C{k}",
+                        label=f"D = {D:g}")
+            drawn.append(sub)
+    return drawn
 
 
 def _table(csv, error=0.0):
@@ -21,10 +28,7 @@ def vs_stiffness(csv, Wo, outputs, D_values=None, error=0.0):
     df = df[df.Wo == float(Wo)]
     D_values = D_values or sorted(df.D.unique())
     fig, ax = subplots(figsize=(6.0, 3.8))
-    for k, D in enumerate(D_values):
-        sub = df[df.D == D].sort_values("stiffness")
-        if len(sub) > 1:
-            _errorbars(ax, sub, "stiffness", f"D = {D:g}", k)
+    _lines(ax, df, "stiffness", D_values)
     ax.set_xscale("log")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("stretching and bending stiffness / reference value")
@@ -41,12 +45,9 @@ def vs_wo(csv, outputs, D_values=None, error=0.0):
     df = df[df.stiffness == 1.0]
     D_values = D_values or sorted(df.D.unique())
     fig, ax = subplots(figsize=(6.0, 3.8))
-    for k, D in enumerate(D_values):
-        sub = df[df.D == D].sort_values("Wo")
-        if len(sub) > 1:
-            _errorbars(ax, sub, "Wo", f"D = {D:g}", k)
-            bad = sub[sub.periodic_tolerance_met < 1]
-            ax.plot(bad.Wo, bad.mean_u_star, "x", color="k", ms=7)
+    for sub in _lines(ax, df, "Wo", D_values):
+        bad = sub[sub.periodic_tolerance_met < 1]
+        ax.plot(bad.Wo, bad.mean_u_star, "x", color="k", ms=7)
     ax.plot([], [], "x", color="k", label="not periodic at max beats")
     ax.set_xscale("log")
     ax.axhline(0, color="k", lw=0.5)

@@ -1,5 +1,4 @@
 """U*(t) at the top cross-section for a set of runs (the final beats of each)."""
-import numpy as np
 import xarray as xr
 
 from .style import TSTAR, USTAR, save, subplots

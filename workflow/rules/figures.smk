@@ -10,6 +10,10 @@ rule fig_fhn_waves:
         "results/logs/figures/fhn_waves.log",
     params:
         figure="fhn_waves",
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -24,6 +28,10 @@ rule fig_geometry:
     params:
         figure="geometry",
         solver=run_config(config, 100.0, 1.0, 1.0),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -40,6 +48,10 @@ rule fig_ustar_time:
     params:
         figure="ustar_time",
         beats=FIG.get("beats_shown", 3),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -56,6 +68,10 @@ rule fig_ustar_diff:
     params:
         figure="ustar_diff",
         beats=FIG.get("beats_shown", 3),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -74,6 +90,10 @@ rule fig_mean_ustar:
     params:
         figure="mean_ustar",
         stiffness_Wo=FIG.get("stiffness_Wo", 1.0),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -92,6 +112,10 @@ rule report:
     params:
         figures=FIGURE_NAMES,
         config=config,
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:

@@ -9,6 +9,10 @@ rule reduce:
         nc="results/tables/combined.nc",
     log:
         "results/logs/reduce.log",
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:

@@ -64,6 +64,10 @@ rule convergence_table:
         n_default=N_DEFAULT,
         fhn_dx=CONV.get("fhn_dx", [4.0, 2.0, 1.0, 0.5, 0.25]),
         fhn_dt=CONV.get("fhn_dt", [0.1, 0.05, 0.025, 0.0125]),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -118,6 +122,10 @@ rule stability_table:
         STAB_OUT,
     log:
         "results/logs/stability/table.log",
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
     conda:
         "../envs/heartpump.yaml"
     script:
