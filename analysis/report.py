@@ -115,7 +115,13 @@ def verification(paths):
             out += [md_table(b, ["stiffness", "Wo", "dt", "limit_combined", "largest_stable_dt",
                                  "auto_over_largest_stable", "formula_over_largest_stable", "dt_binding"]), "",
                     f"dt auto runs at {b.auto_over_largest_stable.min():.2f}–{b.auto_over_largest_stable.max():.2f} "
-                    "of the largest stable fixed step found by bisection.", ""]
+                    "of the largest stable fixed step found by bisection; the limit formula is at "
+                    f"{b.formula_over_largest_stable.min():.2f}–{b.formula_over_largest_stable.max():.2f} of it.", ""]
+            for s, g in b.groupby("stiffness"):
+                out.append(f"- stiffness ×{s:g}: binding limit {', '.join(sorted(set(g.dt_binding)))}; largest "
+                           f"stable dt {g.largest_stable_dt.min():.3g}–{g.largest_stable_dt.max():.3g} over Wo "
+                           f"(formula/measured {g.formula_over_largest_stable.mean():.2f}).")
+            out.append("")
     return out
 
 

@@ -17,31 +17,59 @@ def _lines(ax, df, x, D_values):
     return drawn
 
 
-def _table(csv, error=0.0):
+def resolution_errors(convergence_csv, n_default):
+    """{D: |mean U*(default N) − mean U*(finest N)|} from the convergence table (N path)."""
+    c = pd.read_csv(convergence_csv)
+    c = c[c.path == "N"]
+    out = {}
+    for case, g in c.groupby("case"):
+        D = float(case.split(",")[0].split("=")[1])
+        row = g[g.N == n_default]
+        if len(row):
+            out[D] = float(row.err_mean_vs_finest.iloc[0])
+    return out
+
+
+def _table(csv, errors=None):
+    """The table with an `err` column: the resolution error of the convergence case with the nearest D."""
     df = pd.read_csv(csv)
-    df["err"] = np.abs(df["mean_u_star"]) * error
+    if errors:
+        keys = np.array(sorted(errors))
+        nearest = [keys[np.argmin(np.abs(np.log(keys) - np.log(D)))] for D in df.D]
+        df["err"] = [errors[k] for k in nearest]
+    else:
+        df["err"] = 0.0
     return df
 
 
-def vs_stiffness(csv, Wo, outputs, D_values=None, error=0.0):
-    df = _table(csv, error)
+def _caption(errors, n_default):
+    if not errors:
+        return ""
+    return (f"error bars: resolution error |U*(N={n_default}) − U*(finest N)| of the nearest convergence case\n("
+            + ", ".join(f"D={D:g}: {e:.3f}" for D, e in sorted(errors.items())) + ")")
+
+
+def vs_stiffness(csv, Wo, outputs, D_values=None, errors=None, n_default=128):
+    df = _table(csv, errors)
     df = df[df.Wo == float(Wo)]
     D_values = D_values or sorted(df.D.unique())
     fig, ax = subplots(figsize=(6.0, 3.8))
     _lines(ax, df, "stiffness", D_values)
     ax.set_xscale("log")
+    ticks = sorted(df.stiffness.unique())
+    ax.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("stretching and bending stiffness / reference value")
     ax.set_ylabel("time-averaged " + USTAR)
-    ax.set_title(f"Wo = {Wo:g}; error bars: convergence-study error ({100 * error:.0f} %)" if error else
-                 f"Wo = {Wo:g}", fontsize=9)
+    ax.set_title(f"Wo = {Wo:g}" + ("\n" + _caption(errors, n_default) if errors else ""), fontsize=7)
     ax.legend(fontsize=7)
     fig.tight_layout()
     save(fig, outputs)
 
 
-def vs_wo(csv, outputs, D_values=None, error=0.0):
-    df = _table(csv, error)
+def vs_wo(csv, outputs, D_values=None, errors=None, n_default=128):
+    df = _table(csv, errors)
     df = df[df.stiffness == 1.0]
     D_values = D_values or sorted(df.D.unique())
     fig, ax = subplots(figsize=(6.0, 3.8))
@@ -52,6 +80,8 @@ def vs_wo(csv, outputs, D_values=None, error=0.0):
     ax.set_xscale("log")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("Womersley number Wo")
+    if errors:
+        ax.set_title(_caption(errors, n_default), fontsize=7)
     ax.set_ylabel("time-averaged " + USTAR)
     ax.legend(fontsize=7)
     fig.tight_layout()

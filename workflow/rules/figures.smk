@@ -80,7 +80,8 @@ rule fig_ustar_diff:
 
 rule fig_mean_ustar:
     input:
-        "results/tables/mean_velocity.csv",
+        table="results/tables/mean_velocity.csv",
+        convergence=CONV_OUT[:1] if VERIFICATION_FOR_REPORT else [],
     output:
         figure_files("mean_ustar_vs_{axis}"),
     log:
@@ -90,6 +91,7 @@ rule fig_mean_ustar:
     params:
         figure="mean_ustar",
         stiffness_Wo=FIG.get("stiffness_Wo", 1.0),
+        n_default=N_DEFAULT,
     threads: 1
     resources:
         runtime=15,

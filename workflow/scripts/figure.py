@@ -23,10 +23,13 @@ elif name == "ustar_diff":
                     snakemake.params.beats)
 elif name == "mean_ustar":
     from analysis.figures import mean_ustar
+    n0 = snakemake.params.n_default
+    conv = list(snakemake.input.convergence)
+    errors = mean_ustar.resolution_errors(conv[0], n0) if conv else None
     if wc.axis == "stiffness":
-        mean_ustar.vs_stiffness(inp[0], snakemake.params.stiffness_Wo, out)
+        mean_ustar.vs_stiffness(snakemake.input.table, snakemake.params.stiffness_Wo, out, errors=errors, n_default=n0)
     else:
-        mean_ustar.vs_wo(inp[0], out)
+        mean_ustar.vs_wo(snakemake.input.table, out, errors=errors, n_default=n0)
 else:
     raise ValueError(f"unknown figure {name!r}")
 logging.info("wrote %s", out)
