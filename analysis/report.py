@@ -118,8 +118,9 @@ def verification(paths):
                     "of the largest stable fixed step found by bisection; the limit formula is at "
                     f"{b.formula_over_largest_stable.min():.2f}–{b.formula_over_largest_stable.max():.2f} of it.", ""]
             for s, g in b.groupby("stiffness"):
-                out.append(f"- stiffness ×{s:g}: binding limit {', '.join(sorted(set(g.dt_binding)))}; largest "
-                           f"stable dt {g.largest_stable_dt.min():.3g}–{g.largest_stable_dt.max():.3g} over Wo "
+                binding = ", ".join(sorted(set(g.dt_binding.dropna().astype(str)))) or "none"
+                out.append(f"- stiffness ×{s:g}: binding limit {binding}; largest stable dt "
+                           f"{g.largest_stable_dt.min():.3g}–{g.largest_stable_dt.max():.3g} over Wo "
                            f"(formula/measured {g.formula_over_largest_stable.mean():.2f}).")
             out.append("")
     return out
