@@ -89,7 +89,7 @@ def _cfg_file(tmp_path, raw):
 
 
 def test_kill_and_resume_equals_uninterrupted(tmp_path):
-    raw = {**BASE, "time": {"t_end": 1.0, "checkpoint_every": 0.3}}
+    raw = {**BASE, "time": {"t_end": 2.0, "checkpoint_every": 0.3}}
     cfg = _cfg_file(tmp_path, raw)
     full, part = tmp_path / "full.nc", tmp_path / "part.nc"
     cmd = [sys.executable, "-m", "solver", "run", cfg]
