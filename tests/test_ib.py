@@ -82,3 +82,23 @@ def test_run_writes_complete_netcdf(run_cli):
     for key in ("config", "solver_version", "git_commit", "wall_time_s", "steps", "seconds_per_step"):
         assert key in ds.attrs
     assert np.all(np.isfinite(ds.area.values))
+
+
+def test_staggered_grid_conserves_membrane_volume_better():
+    """The reason the MAC layout is the default: a pressurised membrane leaks far less through the IB."""
+    drift = {}
+    for layout in ("staggered", "collocated"):
+        raw = {**ELLIPSE, "grid": {"n": 64, "layout": layout}, "time": {"dt": "auto", "t_end": 0.5}}
+        scene, sim = run(raw)
+        drift[layout] = abs(scene.recorders[0].data["area_change"][-1])
+    assert drift["staggered"] < 2e-3
+    assert drift["collocated"] > 5 * drift["staggered"], drift
+
+
+def test_progress_lines_name_step_time_rate_and_eta(run_cli):
+    raw = {**ELLIPSE, "grid": {"n": 32}, "time": {"dt": "auto", "t_end": 2.0, "log_every": 0.2}}
+    p, out = run_cli(raw)
+    assert p.returncode == 0, p.stderr
+    lines = [l for l in p.stderr.splitlines() if "steps/s" in l]
+    assert lines, p.stderr
+    assert all("step " in l and "t = " in l and "ETA" in l for l in lines)
