@@ -76,6 +76,9 @@ def test_bifurcation_in_D():
     assert reach_hi > 0.5 * section, reach_hi
     v_hi = np.array(sc_hi.recorders[0].data["v"])
     assert v_hi.max() > 0.6   # a full action potential, not a sub-threshold bump
+    t = np.array(sc_hi.recorders[0].t)
+    speed = np.array(sc_hi.recorders[0].data["front_speed"], float)
+    assert 3.8 < np.nanmedian(speed[(t > 0.1) & (t < 0.5)]) < 4.8     # the recorded front speed, FHN units
 
 
 def test_implicit_diffusion_stable_far_beyond_explicit_limit():

@@ -102,12 +102,12 @@ def build(cfg):
     stride = max(1, int(math.ceil(cable.n / sc["s_points"])))
     sel = np.arange(0, cable.n, stride)
     pm_centre = float(np.mean(cable.s[cable.stim_mask > 0]))
-    last = {"t": 0.0, "right": math.nan}
-
     def sample(m):
+        """Potentials and the front; the speed uses the previous stored sample (so it survives a resume)."""
         left, right = cable.front()
-        speed = (right - last["right"]) / ((m.t - last["t"]) * cable.beat) if m.t > last["t"] else math.nan
-        last.update(t=m.t, right=right)
+        t_prev = rec.t[-2] if len(rec.t) > 1 else m.t     # rec.t already holds the current time
+        r_prev = float(rec.data["front"][-1]) if rec.data["front"] else math.nan
+        speed = (right - r_prev) / ((m.t - t_prev) * cable.beat) if m.t > t_prev else math.nan
         return {"v": cable.v[sel], "w": cable.w[sel], "front": right, "front_left": left,
                 "reach": right - pm_centre if np.isfinite(right) else 0.0, "front_speed": speed,
                 "v_max": cable.v.max()}
