@@ -100,11 +100,16 @@ class Cable:
         self.t = self.steps * self.dt
 
     def front(self, threshold=0.3):
-        """(leftmost, rightmost) s with v > threshold, NaN when nothing is active."""
-        on = np.nonzero(self.v > threshold)[0]
+        """(leftmost, rightmost) position where v crosses `threshold` (linear interpolation between cells),
+        NaN when nothing is active."""
+        v, s, dx = self.v, self.s, self.dx
+        on = np.nonzero(v > threshold)[0]
         if on.size == 0:
             return math.nan, math.nan
-        return self.s[on[0]], self.s[on[-1]]
+        i, j = on[0], on[-1]
+        left = s[i] - (v[i] - threshold) / (v[i] - v[i - 1]) * dx if i > 0 else s[i]
+        right = s[j] + (v[j] - threshold) / (v[j] - v[j + 1]) * dx if j < self.n - 1 else s[j]
+        return left, right
 
     def state(self):
         return {"v": self.v.copy(), "w": self.w.copy(), "t": self.t, "steps": self.steps}
