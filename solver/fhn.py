@@ -139,7 +139,7 @@ class MuscleDriver:
         s = np.clip(np.asarray(station_s, float), cable.s[0], cable.s[-1])
         self.inside = (np.asarray(station_s) >= 0) & (np.asarray(station_s) <= cable.length)
         j = np.clip(np.searchsorted(cable.s, s) - 1, 0, cable.n - 2)
-        self._j = j
+        self._j, self._j1 = j, j + 1
         self._a = (s - cable.s[j]) / cable.dx
         self._v = np.zeros(len(s))
         self.springs.max_stiffness[...] = self.k_m
@@ -150,7 +150,7 @@ class MuscleDriver:
     def station_v(self):
         c = self.cable
         np.multiply(c.v[self._j], 1.0 - self._a, out=self._v)
-        self._v += c.v[self._j + 1] * self._a
+        self._v += c.v[self._j1] * self._a
         self._v *= self.inside
         return self._v
 

@@ -85,7 +85,8 @@ class IBModel(FluidModel):
         self._X_spread[...] = self.X_half
         fl.half_step(dt, self.f)
         delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h, g.offsets)
-        self.X += dt * self.U
+        self.U *= dt
+        self.X += self.U
         fl.full_step(dt, self.f)
         self.t += dt
         self.steps += 1
@@ -97,7 +98,7 @@ class IBModel(FluidModel):
                 d.set_dt(dt)
 
     def finite(self):
-        return bool(np.isfinite(self.fluid.max_u) and np.isfinite(self.X[0, 0]) and np.all(np.isfinite(self.X)))
+        return bool(np.isfinite(self.fluid.max_u) and np.all(np.isfinite(self.X)))
 
     def dt_limits(self):
         return structural_limits(self.forces, self.structure.nb, self.fluid.rho, self.grid.h, self.structure.ds)

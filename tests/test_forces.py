@@ -14,13 +14,19 @@ def make(kind, rng, nb=12):
     return Targets(np.arange(0, nb, 2), rng.uniform(1, 3, nb // 2), rng.uniform(0, 1, (nb // 2, 2)))
 
 
-@pytest.mark.parametrize("kind", sorted(FORCES))
-def test_force_is_minus_energy_gradient(kind):
-    rng = np.random.default_rng(2)
+def forces_at_random_points(kind, seed):
+    """(model, positions, its forces there) for a random configuration of 12 points."""
+    rng = np.random.default_rng(seed)
     m = make(kind, rng)
     X = rng.uniform(0, 1, (12, 2))
     F = np.zeros_like(X)
     m.add(X, 0.0, F)
+    return m, X, F
+
+
+@pytest.mark.parametrize("kind", sorted(FORCES))
+def test_force_is_minus_energy_gradient(kind):
+    m, X, F = forces_at_random_points(kind, 2)
     eps = 1e-6
     G = np.zeros_like(X)
     for k in range(12):
@@ -34,11 +40,7 @@ def test_force_is_minus_energy_gradient(kind):
 
 @pytest.mark.parametrize("kind", ["springs", "beams"])
 def test_internal_forces_sum_to_zero(kind):
-    rng = np.random.default_rng(3)
-    m = make(kind, rng)
-    X = rng.uniform(0, 1, (12, 2))
-    F = np.zeros_like(X)
-    m.add(X, 0.0, F)
+    m, X, F = forces_at_random_points(kind, 3)
     assert np.abs(F.sum(axis=0)).max() < 1e-12
     # and zero net torque for springs (central forces)
     if kind == "springs":

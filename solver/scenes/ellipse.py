@@ -56,13 +56,15 @@ def build(cfg):
     area0 = polygon_area(P)
     R = np.sqrt(sc["a"] * sc["b"])
 
+    Xg, Yg = np.meshgrid(grid.x, grid.x)          # pressure nodes; inside / outside masks built once
+    rg = np.hypot(Xg - c[0], Yg - c[1])
+    inside, outside = rg < 0.5 * R, (rg > 1.5 * R) & (rg < 0.45 * grid.length)
+
     def sample(m):
         X = m.X
         r = np.linalg.norm(X - np.array(c), axis=1)
         p = m.fluid.pressure()
-        Xg, Yg = np.meshgrid(grid.x, grid.x)
-        rg = np.hypot(Xg - c[0], Yg - c[1])
-        dp = p[rg < 0.5 * R].mean() - p[(rg > 1.5 * R) & (rg < 0.45 * grid.length)].mean()
+        dp = p[inside].mean() - p[outside].mean()
         return {"area": polygon_area(X), "area_change": polygon_area(X) / area0 - 1,
                 "x_extent": X[:, 0].max() - X[:, 0].min(), "y_extent": X[:, 1].max() - X[:, 1].min(),
                 "radius_spread": (r.max() - r.min()) / R, "pressure_jump": dp}
