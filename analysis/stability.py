@@ -13,12 +13,11 @@ def attempt(raw, steps=None):
     """Run raw config in-process. Returns a dict: completed, reason, max CFL, drift, occlusion, dt, limits.
     A config the solver refuses gives completed = 0 and the refusal as the reason (nothing is run)."""
     try:
-        cfg = resolve(raw)
+        scene, sim = prepare(resolve(raw))
     except ConfigError as e:
         return {"completed": 0, "reason": "refused: " + "; ".join(e.errors), "dt": math.nan, "max_cfl": math.nan,
                 "area_drift": math.nan, "max_occlusion": math.nan, "steps": 0, "dt_binding": "",
                 "limit_combined": math.nan}
-    scene, sim = prepare(cfg)
     if steps is not None:
         sim.n_steps = min(sim.n_steps, steps)
     out = {"dt": sim.dt, "dt_binding": sim.binding,
@@ -34,18 +33,21 @@ def attempt(raw, steps=None):
     if "area_change" in data and data["area_change"]:
         vals = np.array(data["area_change"], float)
         out["area_drift"] = float(vals[np.isfinite(vals)][-1]) if np.isfinite(vals).any() else math.nan
+    if "occlusion" in data and data["occlusion"]:
         occ = np.array(data["occlusion"], float)
         out["max_occlusion"] = float(np.nanmax(occ)) if np.isfinite(occ).any() else math.nan
     out["steps"] = int(scene.model.steps)
     return out
 
 
-def largest_stable_dt(raw, dt_auto, iterations=5, probe_steps=2000, hi_factor=8.0):
-    """Bisection (in log dt) between the auto step (must be stable) and hi_factor × auto."""
+def largest_stable_dt(raw, dt_auto, iterations=5, probe_steps=2000, hi_factor=8.0, t_end=None):
+    """Bisection (in log dt) between the auto step (must be stable) and hi_factor × auto. Each probe runs
+    `probe_steps` steps, or the simulated time `t_end` when given."""
     def stable(dt):
         r = dict(raw)
-        r["time"] = {**raw.get("time", {}), "dt": float(dt), "t_end": float(dt * probe_steps)}
-        return attempt(r, probe_steps)["completed"] == 1
+        span = float(t_end) if t_end else float(dt * probe_steps)
+        r["time"] = {**raw.get("time", {}), "dt": float(dt), "t_end": span}
+        return attempt(r, None if t_end else probe_steps)["completed"] == 1
     lo, hi = dt_auto, hi_factor * dt_auto
     if not math.isfinite(dt_auto):
         return {"largest_stable_dt": math.nan, "smallest_unstable_dt": math.nan, "auto_stable": 0}

@@ -91,6 +91,9 @@ def main(argv=None):
     from .timestep import BlowUp
     try:
         run(cfg, args.out, resume=args.resume)
+    except ConfigError as e:          # refused while building the scene, before the first step
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_CONFIG
     except BlowUp as e:
         logging.getLogger("solver").error("%s", e)
         print(f"error: {e}", file=sys.stderr)

@@ -2,6 +2,7 @@
 import copy
 import json
 import math
+from collections.abc import Hashable
 
 import yaml
 
@@ -25,12 +26,26 @@ class Spec:
         self.choices, self.units = choices, units
 
     def range_text(self):
+        """The allowed values as text (error messages, `python -m solver keys`, config/README.md)."""
+        if self.type == "bool":
+            return "true or false"
+        if self.type == "list":
+            items = self._item_text()
+            return "a list" + (", each item " + items if items else "")
+        return self._item_text() or "any string"
+
+    def _item_text(self):
+        """Allowed scalar values (of the value itself, or of each list item); '' when anything goes."""
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
+        if self.type in ("string", "list") and self.lo is None and self.hi is None:
+            return ""
         lo = "-inf" if self.lo is None else repr(self.lo)
         hi = "inf" if self.hi is None else repr(self.hi)
         text = ("(" if self.lo_open else "[") + lo + ", " + hi + (")" if self.hi_open else "]")
-        return ("'auto' or a number in " + text) if self.type == "number_or_auto" else text
+        if self.type == "number_or_auto":
+            return "'auto' or a number in " + text
+        return ("a number in " + text) if self.type == "list" else text
 
     def check(self, key, value):
         t = self.type
@@ -55,23 +70,38 @@ class Spec:
             return value
         elif t == "string":
             if not isinstance(value, str):
-                return _err(key, f"must be a string, {self.range_text()} (got {value!r})")
+                allowed = "a string" if self.choices is None else self.range_text()
+                return _err(key, f"must be {allowed} (got {value!r})")
         elif t == "list":
-            if not isinstance(value, (list, tuple)):
-                return _err(key, f"must be a list, items {self.range_text()} (got {value!r})")
-            bad = [v for v in value if self.choices is not None and v not in self.choices]
-            if bad:
-                return _err(key, f"items must be {self.range_text()} (got {bad!r})")
-            return list(value)
+            return self._check_list(key, value)
         if self.choices is not None:
             if value not in self.choices:
                 return _err(key, f"must be {self.range_text()} (got {value!r})")
             return value
-        if self.lo is not None and (value < self.lo or (self.lo_open and value == self.lo)):
-            return _err(key, f"must be in {self.range_text()} (got {value!r})")
-        if self.hi is not None and (value > self.hi or (self.hi_open and value == self.hi)):
+        if not self._in_range(value):
             return _err(key, f"must be in {self.range_text()} (got {value!r})")
         return value
+
+    def _in_range(self, v):
+        return not ((self.lo is not None and (v < self.lo or (self.lo_open and v == self.lo))) or
+                    (self.hi is not None and (v > self.hi or (self.hi_open and v == self.hi))))
+
+    def _check_list(self, key, value):
+        if not isinstance(value, (list, tuple)):
+            return _err(key, f"must be {self.range_text()} (got {value!r})")
+        bad = [v for v in value if not self._item_ok(v)]
+        if bad:
+            return _err(key, f"must be {self.range_text()} (got {list(value)!r}; bad items {bad!r})")
+        return list(value)
+
+    def _item_ok(self, v):
+        if self.choices is not None:
+            return v in self.choices
+        if self.lo is None and self.hi is None:
+            return True
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            return False
+        return self._in_range(v)
 
 
 class _Bad:
@@ -115,7 +145,8 @@ COMMON = {
     },
     "output": {
         "every": Spec("integer", 10, "steps between scalar diagnostics", lo=1),
-        "fields": Spec("list", [], "grid fields to store", choices=["u", "v", "p", "omega"]),
+        "fields": Spec("list", [], "grid fields to store (NetCDF variables velocity_x, velocity_y, pressure, "
+                          "vorticity on dimension field_time)", choices=["u", "v", "p", "omega"]),
         "fields_every": Spec("integer", 1000, "steps between stored fields", lo=1),
         "markers": Spec("bool", False, "store Lagrangian positions"),
         "markers_every": Spec("integer", 1000, "steps between stored marker positions", lo=1),
@@ -182,13 +213,61 @@ def set_key(raw, dotted, value):
         node = node.setdefault(k, {})
         if not isinstance(node, dict):
             raise ConfigError([f"{dotted}: {k} is not a section"])
-    node[keys[-1]] = yaml.safe_load(value) if isinstance(value, str) else value
+    if isinstance(value, str):
+        try:
+            value = yaml.safe_load(value)
+        except yaml.YAMLError as e:
+            raise ConfigError([f"--set {dotted}={value}: not a YAML value ({_problem(e)})"]) from None
+    node[keys[-1]] = value
     return raw
 
 
+class UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key repeated in one mapping (safe_load keeps the last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue                      # `<<: *anchor` keys may be overridden, that is their point
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, Hashable):
+                continue                      # SafeLoader refuses it below, with its own mark
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (first at line {seen[key].line + 1}, column "
+                                f"{seen[key].column + 1})", key_node.start_mark)
+            seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
+
+
+def _problem(e):
+    """Text of a YAML error: problem and, if any, the construct it was found in."""
+    text = getattr(e, "problem", None) or str(e)
+    mark = getattr(e, "context_mark", None)
+    if getattr(e, "context", None) and mark is not None:
+        text += f" ({e.context} at line {mark.line + 1}, column {mark.column + 1})"
+    return text
+
+
+def read_yaml(path):
+    """Parse a YAML config file; ConfigError naming file, line and column (1-based) on bad syntax or a
+    duplicate key."""
+    try:
+        with open(path) as fh:
+            return yaml.load(fh, Loader=UniqueKeyLoader)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError([f"{path}{where}: invalid YAML: {_problem(e)}"]) from None
+
+
 def load(path, overrides=()):
-    with open(path) as fh:
-        raw = yaml.safe_load(fh) or {}
+    """Read config file `path`, apply `--set` overrides, validate (ConfigError naming every bad key)."""
+    raw = read_yaml(path)
+    raw = {} if raw is None else raw
+    if not isinstance(raw, dict):
+        raise ConfigError([f"{path}: must be a mapping of config sections (got a {type(raw).__name__})"])
     for item in overrides:
         if "=" not in item:
             raise ConfigError([f"--set {item!r}: expected key.sub=value"])

@@ -77,7 +77,9 @@ def test_run_writes_complete_netcdf(run_cli):
     ds = xr.open_dataset(out)
     for v in ds.variables.values():
         assert "units" in v.attrs and "long_name" in v.attrs, v.name
-    assert ds.u.dims == ("field_time", "y", "x") and ds.X.dims == ("marker_time", "point")
+    for name in ("velocity_x", "velocity_y", "pressure", "vorticity"):
+        assert ds[name].dims == ("field_time", "y", "x"), name
+    assert ds.X.dims == ("marker_time", "point")
     assert set(ds.group.values) == {"membrane"}
     for key in ("config", "solver_version", "git_commit", "wall_time_s", "steps", "seconds_per_step"):
         assert key in ds.attrs

@@ -136,3 +136,48 @@ def test_bad_racetrack_config_refused(run_cli, override, key):
     assert p.returncode == 2, p.stderr
     assert key in p.stderr
     assert not out.exists()
+
+
+def test_velocity_fields_and_fhn_potential_both_stored(run_cli):
+    """output.fields [u, v] used to die in the NetCDF writer: y velocity `v` vs the FHN potential `v`."""
+    raw = {**BASE, "time": {"t_end": 0.002}, "output": {"every": 1, "fields": ["u", "v"], "fields_every": 2}}
+    p, out = run_cli(raw)
+    assert p.returncode == 0, p.stderr
+    ds = xr.open_dataset(out)
+    for name in ("velocity_x", "velocity_y"):
+        assert ds[name].dims == ("field_time", "y", "x") and ds[name].shape[1:] == (64, 64), name
+        assert np.all(np.isfinite(ds[name].values)) and ds[name].attrs["units"] == "L T-1"
+    assert ds.v.dims == ("cable_time", "station") and "FHN" in ds.v.attrs["long_name"]
+
+
+def test_output_name_clash_refused_before_first_step(monkeypatch):
+    """The old field names again: the clash is a ConfigError from prepare, naming the name and both recorders."""
+    from solver import scenes
+    from solver.config import ConfigError
+    from solver.run import prepare
+    monkeypatch.setitem(scenes.FIELD_META, "v", ("v", "L T-1", "y velocity"))
+    cfg = resolve({**BASE, "output": {"fields": ["v"]}})
+    with pytest.raises(ConfigError) as e:
+        prepare(cfg)
+    msg = str(e.value)
+    assert "NetCDF name 'v'" in msg and "recorder 'cable_time'" in msg and "recorder 'field_time'" in msg
+
+
+def test_output_names_checked_without_sampling():
+    """Generic check: clashing variables, a variable named like a coordinate, a dimension without coordinate."""
+    from solver.config import ConfigError
+    from solver.scenes import Scene, add_output_recorders
+    from solver.simulation import Recorder
+
+    def never(model):
+        raise AssertionError("sampled before the check")
+    recs = [Recorder("time", 1, never, {"a": ((), "1", "a"), "s": ((), "1", "s")}),
+            Recorder("other_time", 1, never, {"a": (("q",), "1", "a again")})]
+    scene = Scene(object(), "stub", recs, coords={"s": ([0.0], {})})
+    cfg = resolve({"scene": {"type": "taylor_green"}})
+    with pytest.raises(ConfigError) as e:
+        add_output_recorders(scene, cfg)
+    errs = e.value.errors
+    assert any("'a'" in m and "recorder 'time'" in m and "recorder 'other_time'" in m for m in errs), errs
+    assert any("'s'" in m and "a scene coordinate" in m for m in errs), errs
+    assert any("dimension 'q'" in m for m in errs), errs

@@ -3,6 +3,7 @@ build(cfg) -> Scene. A scene builds only the parts it declares."""
 import numpy as np
 
 from . import ellipse, fhn_cable, racetrack, taylor_green
+from ..config import ConfigError
 from ..simulation import Recorder
 
 SCENES = {"taylor_green": taylor_green, "ellipse": ellipse, "fhn_cable": fhn_cable, "racetrack": racetrack}
@@ -20,26 +21,27 @@ class Scene:
         self.static = static or {}
 
 
+# output.fields entry -> (NetCDF variable name, units, long_name). The short config names are not used in the
+# file: `v` would collide with the FHN potential the racetrack records.
 FIELD_META = {"u": ("velocity_x", "L T-1", "x velocity"), "v": ("velocity_y", "L T-1", "y velocity"),
               "p": ("pressure", "M T-2", "pressure"), "omega": ("vorticity", "T-1", "vorticity")}
+FIELD_GET = {"u": lambda fl: fl.u[0], "v": lambda fl: fl.u[1], "p": lambda fl: fl.pressure(),
+             "omega": lambda fl: fl.vorticity()}
 
 
 def add_output_recorders(scene, cfg):
-    """Field and marker recorders requested by `output` (only for models with a fluid / a structure)."""
+    """Field and marker recorders requested by `output` (only for models with a fluid / a structure), then
+    check_output_names: a clash is refused here, before the first step."""
     out, m = cfg["output"], scene.model
-    fields = [f for f in out["fields"]]
+    fields = list(out["fields"])
     if fields and hasattr(m, "fluid"):
         g = m.grid
 
         def sample(model):
-            fl, res = model.fluid, {}
-            for f in fields:
-                res[f] = {"u": lambda: fl.u[0], "v": lambda: fl.u[1], "p": fl.pressure,
-                          "omega": fl.vorticity}[f]()
-            return res
+            return {FIELD_META[f][0]: FIELD_GET[f](model.fluid) for f in fields}
         if "p" in fields:
             m.fluid.store_pressure = True
-        meta = {f: (("y", "x"), FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
+        meta = {FIELD_META[f][0]: (("y", "x"), FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
         scene.recorders.append(Recorder("field_time", out["fields_every"], sample, meta))
         scene.coords["x"] = (g.x, {"units": "L", "long_name": "x coordinate of grid nodes"})
         scene.coords["y"] = (g.x.copy(), {"units": "L", "long_name": "y coordinate of grid nodes"})
@@ -51,4 +53,32 @@ def add_output_recorders(scene, cfg):
         scene.coords["point"] = (np.arange(st.nb), {"units": "1", "long_name": "Lagrangian point index"})
         scene.static["group"] = (("point",), np.array([st.group_names[g] for g in st.group_of_point]),
                                  {"units": "1", "long_name": "structure group of each point"})
+    check_output_names(scene)
     return scene
+
+
+def output_names(scene):
+    """NetCDF name -> what writes it: recorder time coordinates and variables, extra coordinates, statics."""
+    owners = {}
+    for r in scene.recorders:
+        owners.setdefault(r.dim, []).append(f"the time coordinate of recorder {r.dim!r}")
+        for name in r.meta:
+            owners.setdefault(name, []).append(f"recorder {r.dim!r}")
+    for name in scene.coords:
+        owners.setdefault(name, []).append("a scene coordinate")
+    for name in scene.static:
+        owners.setdefault(name, []).append("a static variable")
+    return owners
+
+
+def check_output_names(scene):
+    """ConfigError unless every output name is unique and every recorded dimension has a coordinate
+    (otherwise the NetCDF writer would fail after the whole run)."""
+    errors = [f"output: NetCDF name {name!r} is written by {' and by '.join(who)} (names must be unique)"
+              for name, who in output_names(scene).items() if len(who) > 1]
+    for r in scene.recorders:
+        for name, (dims, _, _) in r.meta.items():
+            errors += [f"output: variable {name!r} of recorder {r.dim!r} has dimension {d!r}, which is "
+                       "not a scene coordinate" for d in dims if d not in scene.coords]
+    if errors:
+        raise ConfigError(errors)

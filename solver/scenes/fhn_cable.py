@@ -20,8 +20,10 @@ def fhn_schema():
         "stimulus_duration": Spec("number", 5.0, "stimulus duration per beat, FHN time units", lo=0, lo_open=True),
         "fhn_per_beat": Spec("number", 128.0, "F: FHN time units per beat (dt_f = dt·F/T)", lo=0, lo_open=True),
         "length": Spec("number", 1000.0, "FHN length of the whole flexible section", lo=0, lo_open=True),
-        "excitable": Spec("list", [0.075, 0.85], "excitable region [start, end], fractions of the section"),
-        "pacemaker": Spec("list", [0.175, 0.225], "pacemaker region [start, end], fractions of the section"),
+        "excitable": Spec("list", [0.075, 0.85], "excitable region [start, end], fractions of the section",
+                          lo=0, hi=1),
+        "pacemaker": Spec("list", [0.175, 0.225], "pacemaker region [start, end], fractions of the section",
+                          lo=0, hi=1),
         "dx": Spec("number_or_auto", "auto", "cable spacing (FHN length); auto = min(1, √(2D)/5)", lo=0,
                    lo_open=True),
     }
