@@ -121,6 +121,13 @@ class Cable:
         self.t = self.steps * self.dt
 
 
+def peak_potential(p):
+    """Upper bound of v: the largest root of v(1 − v)(v − v_a) + I = 0 (the stimulated reaction's fixed point,
+    w ≥ 0 only lowers it; 1.315 for the defaults, against ≈ 1.30 measured at the pacemaker)."""
+    roots = np.roots([-1.0, 1.0 + p.v_a, -p.v_a, max(p.stimulus, 0.0)])
+    return float(max(1.0, max(r.real for r in roots if abs(r.imag) < 1e-9)))
+
+
 def muscle_stiffness(v, k_m, out=None):
     """k_e = k_m·max(v, 0)⁴ (paper eq. FHN_muscle_spring, negative potentials clipped)."""
     vp = np.maximum(v, 0.0, out=out)
@@ -142,7 +149,7 @@ class MuscleDriver:
         self._j, self._j1 = j, j + 1
         self._a = (s - cable.s[j]) / cable.dx
         self._v = np.zeros(len(s))
-        self.springs.max_stiffness[...] = self.k_m
+        self.springs.max_stiffness[...] = self.k_m * peak_potential(cable.p) ** 4   # for the dt estimate
 
     def set_dt(self, dt):
         self.cable.set_dt(dt * self.cable.beat / self.period)

@@ -1,7 +1,7 @@
 """Lagrangian force models (registry). All forces are node forces (force density × ds), derived as −∇E.
 
-Each model: `add(X, t, F)` adds its forces into F, `energy(X)` the stored energy, `node_stiffness(nb)` a
-Gershgorin bound of its stiffness-matrix row sums per point (used by the dt policy)."""
+Each model: `add(X, t, F)` adds its forces into F, `energy(X)` the stored energy. The dt policy
+(dt_estimate.py) linearises `add` itself, so a new model needs no stability coefficient."""
 import numpy as np
 from numba import njit
 
@@ -46,7 +46,6 @@ class Springs:
     """Hookean springs between point pairs (a, b): E = ½ k (|X_b − X_a| − R)². `stiffness` may be reset
     every step (muscles)."""
     kind = "springs"
-    dt_coefficient = 15.0   # measured (ellipse, N = 64/128, K = 1/100): stable at C = 15, unstable at 21
     def __init__(self, a, b, stiffness, rest, name="springs"):
         self.a = np.ascontiguousarray(a, dtype=np.int64)
         self.b = np.ascontiguousarray(b, dtype=np.int64)
@@ -62,18 +61,12 @@ class Springs:
         L = np.linalg.norm(X[self.b] - X[self.a], axis=1)
         return 0.5 * np.sum(self.stiffness * (L - self.rest) ** 2)
 
-    def node_stiffness(self, nb):
-        s = np.zeros(nb)
-        np.add.at(s, self.a, 2 * self.max_stiffness)
-        np.add.at(s, self.b, 2 * self.max_stiffness)
-        return s
 
 
 class Beams:
     """Discrete bending on triples (a, b, c): E = ½ k |X_a − 2X_b + X_c − C|², C the preferred
     second difference (curvature × ds²), k = bending rigidity / ds³."""
     kind = "beams"
-    dt_coefficient = 32.0   # prototype: Δt ≈ 2–2.7√(ρh⁵/B) with k = B/ds³, ds = h/2, λ = 16k  ->  C ≈ 32–43
     def __init__(self, a, b, c, stiffness, curvature=None, name="beams"):
         self.a, self.b, self.c = (np.ascontiguousarray(v, dtype=np.int64) for v in (a, b, c))
         self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.a.shape), dtype=float).copy()
@@ -88,18 +81,11 @@ class Beams:
         r = X[self.a] - 2 * X[self.b] + X[self.c] - np.stack([self.cx, self.cy], 1)
         return 0.5 * np.sum(self.stiffness * np.sum(r**2, axis=1))
 
-    def node_stiffness(self, nb):
-        s = np.zeros(nb)
-        np.add.at(s, self.a, 4 * self.stiffness)
-        np.add.at(s, self.b, 8 * self.stiffness)
-        np.add.at(s, self.c, 4 * self.stiffness)
-        return s
 
 
 class Targets:
     """Target points: F = k (Y − X). `motion(t) -> Y` (optional) moves the targets."""
     kind = "targets"
-    dt_coefficient = 3.2    # numerics.md: Δt ≈ 3.2√(ρh/κ), node stiffness κ·ds
     def __init__(self, idx, stiffness, Y, motion=None, name="targets"):
         self.idx = np.ascontiguousarray(idx, dtype=np.int64)
         self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.idx.shape), dtype=float).copy()
@@ -114,10 +100,6 @@ class Targets:
     def energy(self, X):
         return 0.5 * np.sum(self.stiffness * np.sum((X[self.idx] - self.Y) ** 2, axis=1))
 
-    def node_stiffness(self, nb):
-        s = np.zeros(nb)
-        np.add.at(s, self.idx, self.stiffness)
-        return s
 
 
 FORCES = {"springs": Springs, "beams": Beams, "targets": Targets}

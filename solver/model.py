@@ -4,7 +4,8 @@ import numpy as np
 from . import delta
 from .fluid import Fluid
 from .grid import Grid
-from .timestep import check_state, structural_limits
+from .dt_estimate import structural_dt
+from .timestep import check_state
 
 
 class FluidModel:
@@ -101,7 +102,7 @@ class IBModel(FluidModel):
         return bool(np.isfinite(self.fluid.max_u) and np.all(np.isfinite(self.X)))
 
     def dt_limits(self):
-        return structural_limits(self.forces, self.structure.nb, self.fluid.rho, self.grid.h, self.structure.ds)
+        return structural_dt(self)
 
     def state(self):
         s = super().state()

@@ -1,10 +1,8 @@
-"""dt policy: the explicit limits of the scheme (numerics.md) and the guard that names what broke.
+"""dt policy: the explicit limits of the scheme and the guard that names what broke.
 
-Structural limit of one model: Δt ≤ C·√(ρ h ds / λ), λ the largest Gershgorin row sum of its stiffness
-matrix at one point (node force per displacement) and C its measured coefficient (targets 3.2 from
-Δt ≈ 3.2√(ρh/κ); springs 15 measured on the ellipse (unstable at 21), beams 32 from the prototype measurements: the delta kernel
-filters the highest Lagrangian modes, so the bare Gershgorin bound is far too pessimistic for them).
-Models acting on the same point combine as 1/Δt² = Σ λ/(C² ρ h ds). Advective limit: Δt ≤ cfl·h/|u|."""
+Structural limit: Δt* = 2/√λ_max(J P S K/ρ), the structure's stiffness as the fluid sees it through
+spreading and interpolation (dt_estimate.py, a power iteration at start-up). Advective limit: Δt ≤ cfl·h/|u|
+with the scene's velocity scale. dt: auto = min(safety·Δt*, advective limit)."""
 import logging
 import math
 
@@ -15,22 +13,6 @@ log = logging.getLogger("solver")
 
 class BlowUp(RuntimeError):
     """The run went unstable; the message names step, time, max |u|, CFL and the likely cause."""
-
-
-def structural_limits(forces, nb, rho, h, ds):
-    """{model name: Δt limit of that model alone, '_combined': limit of their sum at the worst point}."""
-    if not forces:
-        return {}
-    out, inv2 = {}, np.zeros(nb)
-    for m in forces:
-        s = m.node_stiffness(nb)
-        c2 = m.dt_coefficient**2 * rho * h * ds
-        inv2 += s / c2
-        if s.max() > 0:
-            out[m.name] = math.sqrt(c2 / s.max())
-    if inv2.max() > 0:
-        out["_combined"] = 1.0 / math.sqrt(inv2.max())
-    return out
 
 
 def choose_dt(time_cfg, limits, h, u_scale):

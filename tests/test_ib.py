@@ -98,7 +98,7 @@ def test_staggered_grid_conserves_membrane_volume_better():
 
 
 def test_progress_lines_name_step_time_rate_and_eta(run_cli):
-    raw = {**ELLIPSE, "grid": {"n": 32}, "time": {"dt": "auto", "t_end": 2.0, "log_every": 0.2}}
+    raw = {**ELLIPSE, "grid": {"n": 32}, "time": {"dt": "auto", "t_end": 2.0, "log_every": 0.01}}
     p, out = run_cli(raw)
     assert p.returncode == 0, p.stderr
     lines = [l for l in p.stderr.splitlines() if "steps/s" in l]

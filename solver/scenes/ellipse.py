@@ -76,4 +76,14 @@ def build(cfg):
 
     def finish(sim):
         return {"n_points": nb, "reference_radius": R, "link_stiffness": k_link, "discrete_laplace_jump": 2 * k_link * np.sin(np.pi / nb)}
-    return Scene(model, "relaxing elastic ellipse", [rec], finish=finish)
+    return Scene(model, "relaxing elastic ellipse", [rec], finish=finish,
+                 u_scale=velocity_scale(sc, springs, P, fl["rho"]))
+
+
+def velocity_scale(sc, springs, P, rho):
+    """Peak speed of the relaxation: mode-2 frequency of a membrane of tension T (ω₂² = 3T/(ρR³), Lamb)
+    times the shape amplitude |a − b|/2 (an upper bound: viscosity only slows it); 0 for a circle."""
+    L = np.linalg.norm(P[springs.b] - P[springs.a], axis=1)
+    T = float(np.mean(springs.stiffness * np.abs(L - springs.rest)))
+    R = np.sqrt(sc["a"] * sc["b"])
+    return np.sqrt(3.0 * T / (rho * R**3)) * 0.5 * abs(sc["a"] - sc["b"])
