@@ -119,6 +119,8 @@ COMMON = {
         "length": Spec("number", 1.0, "side of the periodic square box", lo=0, lo_open=True, units="L"),
         "layout": Spec("string", "staggered", "velocity layout: staggered MAC grid or collocated (Peskin 2002)",
                        choices=["staggered", "collocated"]),
+        "threads": Spec("integer", 1, "threads of one run: FFTW plans and the numba grid loops (the workflow "
+                        "passes the rule's threads; results agree with 1 thread to round-off)", lo=1, hi=64),
     },
     "fluid": {
         "rho": Spec("number", 1.0, "fluid density", lo=0, lo_open=True, units="M L-2"),

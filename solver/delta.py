@@ -34,60 +34,88 @@ def phi_numpy(r, name):
     return np.array([phi(float(x), kid) for x in np.ravel(r)]).reshape(np.shape(r))
 
 
-@njit(cache=True, fastmath=True)
-def _weights(xk, h, n, kid, idx, w):
-    s = xk / h
-    i0 = int(math.floor(s)) - 1
-    iw = i0 % n
-    for m in range(4):
-        w[m] = phi(s - (i0 + m), kid)
-        idx[m] = iw
-        iw += 1
-        if iw == n:
-            iw = 0
-
-
 @njit(cache=True, fastmath=True, inline="always")
-def _cos_set(i0, c, sn, n, idx, w):
-    """Cosine-kernel weights from cos/sin of a = π(s − i0)/2: cos(π(r0 − m)/2) = (c, s, −c, −s)."""
-    w[0] = 0.25 + 0.25 * c
-    w[1] = 0.25 + 0.25 * sn
-    w[2] = 0.25 - 0.25 * c
-    w[3] = 0.25 - 0.25 * sn
-    i = i0 % n                       # one integer modulo, then wrap by comparison
-    for m in range(4):
-        idx[m] = i
-        i += 1
-        if i == n:
-            i = 0
-
-
-@njit(cache=True, fastmath=True, inline="always")
-def _weights_pair(xk, h, n, kid, off0, off1, idx0, w0, idx1, w1):
-    """Weights of one coordinate for the two velocity components (offsets off0, off1 ∈ {0, ½} in units of h).
-    Cosine kernel: one sincos serves both (a half-cell shift is a rotation by π/4)."""
-    if kid != 0:
-        _weights(xk - off0 * h, h, n, kid, idx0, w0)
-        _weights(xk - off1 * h, h, n, kid, idx1, w1)
-        return
-    s = xk / h
-    i0 = int(math.floor(s)) - 1
-    a = 0.5 * math.pi * (s - i0)
-    c = math.cos(a)
-    sn = math.sin(a)
+def _quarter_sincos(t):
+    """(sin θ, cos θ) for θ = πt/2, t ∈ [0, 1]: Taylor series about π/4 to order 16 (|φ| ≤ π/4, error
+    < 4e-16); cheaper than two libm calls."""
+    f = 0.5 * math.pi * t - 0.25 * math.pi
+    q = f * f
+    sf = f * (1.0 + q * (-1.0 / 6 + q * (1.0 / 120 + q * (-1.0 / 5040 + q * (1.0 / 362880 + q * (
+        -1.0 / 39916800 + q * (1.0 / 6227020800 - q / 1307674368000.0)))))))
+    cf = 1.0 + q * (-0.5 + q * (1.0 / 24 + q * (-1.0 / 720 + q * (1.0 / 40320 + q * (-1.0 / 3628800 + q * (
+        1.0 / 479001600 + q * (-1.0 / 87178291200 + q / 20922789888000.0)))))))
     r = 0.7071067811865476
-    if s - math.floor(s) >= 0.5:           # s − ½ keeps the stencil start: angle a − π/4
-        ih, ch, sh = i0, (c + sn) * r, (sn - c) * r
-    else:                                  # the stencil starts one node earlier: angle a + π/4
-        ih, ch, sh = i0 - 1, (c - sn) * r, (sn + c) * r
-    if off0 == 0.0:
-        _cos_set(i0, c, sn, n, idx0, w0)
-    else:
-        _cos_set(ih, ch, sh, n, idx0, w0)
-    if off1 == 0.0:
-        _cos_set(i0, c, sn, n, idx1, w1)
-    else:
-        _cos_set(ih, ch, sh, n, idx1, w1)
+    return (sf + cf) * r, (cf - sf) * r
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _w4(s, kid):
+    """First node i0 = ⌊s⌋ − 1 and the weights φ(s − i0 − m), m = 0..3, of a point at s (grid units).
+    Cosine kernel: with θ = π(s − ⌊s⌋)/2 the four cosines are (−sin θ, cos θ, sin θ, −cos θ)."""
+    fl = math.floor(s)
+    i0 = int(fl) - 1
+    if kid == 0:
+        st, ct = _quarter_sincos(s - fl)
+        return i0, 0.25 - 0.25 * st, 0.25 + 0.25 * ct, 0.25 + 0.25 * st, 0.25 - 0.25 * ct
+    r = s - i0
+    return i0, phi(r, kid), phi(r - 1.0, kid), phi(r - 2.0, kid), phi(r - 3.0, kid)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _wrap(i, n):
+    """i mod n for i within one period of [0, n) (points stay within a cell or two of the box)."""
+    if i < 0:
+        return i + n if i >= -n else i % n
+    return i if i < n else (i - n if i < 2 * n else i % n)
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _gather(f, sx, sy, kid, n):
+    """Σ f φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic."""
+    i0, a0, a1, a2, a3 = _w4(sx, kid)
+    j0, b0, b1, b2, b3 = _w4(sy, kid)
+    i0 = _wrap(i0, n)
+    j0 = _wrap(j0, n)
+    if i0 <= n - 4 and j0 <= n - 4:
+        acc = 0.0
+        for m in range(4):
+            j = j0 + m
+            bm = b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3))
+            acc += bm * (a0 * f[j, i0] + a1 * f[j, i0 + 1] + a2 * f[j, i0 + 2] + a3 * f[j, i0 + 3])
+        return acc
+    i1, i2, i3 = (i0 + 1) % n, (i0 + 2) % n, (i0 + 3) % n
+    acc = 0.0
+    for m in range(4):
+        r = f[(j0 + m) % n]
+        bm = b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3))
+        acc += bm * (a0 * r[i0] + a1 * r[i1] + a2 * r[i2] + a3 * r[i3])
+    return acc
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _scatter(f, sx, sy, g, kid, n):
+    """f += g φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic."""
+    i0, a0, a1, a2, a3 = _w4(sx, kid)
+    j0, b0, b1, b2, b3 = _w4(sy, kid)
+    i0 = _wrap(i0, n)
+    j0 = _wrap(j0, n)
+    if i0 <= n - 4 and j0 <= n - 4:
+        for m in range(4):
+            r = f[j0 + m]
+            gm = g * (b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3)))
+            r[i0] += gm * a0
+            r[i0 + 1] += gm * a1
+            r[i0 + 2] += gm * a2
+            r[i0 + 3] += gm * a3
+        return
+    i1, i2, i3 = (i0 + 1) % n, (i0 + 2) % n, (i0 + 3) % n
+    for m in range(4):
+        r = f[(j0 + m) % n]
+        gm = g * (b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3)))
+        r[i0] += gm * a0
+        r[i1] += gm * a1
+        r[i2] += gm * a2
+        r[i3] += gm * a3
 
 
 @njit(cache=True, fastmath=True)
@@ -95,47 +123,22 @@ def spread(X, F, fx, fy, h, kid, off):
     """fx, fy += Σ_k F_k δ_h(x − X_k) (adds; caller zeroes). off[c] = (x, y) offset (units of h) of the
     nodes of component c (zero on a collocated grid, (½, 0) and (0, ½) on a MAC grid)."""
     n = fx.shape[0]
-    inv_h2 = 1.0 / (h * h)
-    ix0, ix1, iy0, iy1 = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
-    wx0, wx1, wy0, wy1 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    inv_h, inv_h2 = 1.0 / h, 1.0 / (h * h)
     for k in range(X.shape[0]):
-        _weights_pair(X[k, 0], h, n, kid, off[0, 0], off[1, 0], ix0, wx0, ix1, wx1)
-        _weights_pair(X[k, 1], h, n, kid, off[0, 1], off[1, 1], iy0, wy0, iy1, wy1)
-        gx = F[k, 0] * inv_h2
-        gy = F[k, 1] * inv_h2
-        for b in range(4):
-            j0 = iy0[b]
-            j1 = iy1[b]
-            gb0 = gx * wy0[b]
-            gb1 = gy * wy1[b]
-            for a in range(4):
-                fx[j0, ix0[a]] += gb0 * wx0[a]
-                fy[j1, ix1[a]] += gb1 * wx1[a]
+        x, y = X[k, 0] * inv_h, X[k, 1] * inv_h
+        _scatter(fx, x - off[0, 0], y - off[0, 1], F[k, 0] * inv_h2, kid, n)
+        _scatter(fy, x - off[1, 0], y - off[1, 1], F[k, 1] * inv_h2, kid, n)
 
 
 @njit(cache=True, fastmath=True)
 def interpolate(u, v, X, U, kid, h, off):
     """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h); offsets as in spread."""
     n = u.shape[0]
-    ix0, ix1, iy0, iy1 = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
-    wx0, wx1, wy0, wy1 = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    inv_h = 1.0 / h
     for k in range(X.shape[0]):
-        _weights_pair(X[k, 0], h, n, kid, off[0, 0], off[1, 0], ix0, wx0, ix1, wx1)
-        _weights_pair(X[k, 1], h, n, kid, off[0, 1], off[1, 1], iy0, wy0, iy1, wy1)
-        su = 0.0
-        sv = 0.0
-        for b in range(4):
-            j0 = iy0[b]
-            j1 = iy1[b]
-            bu = 0.0
-            bv = 0.0
-            for a in range(4):
-                bu += u[j0, ix0[a]] * wx0[a]
-                bv += v[j1, ix1[a]] * wx1[a]
-            su += bu * wy0[b]
-            sv += bv * wy1[b]
-        U[k, 0] = su
-        U[k, 1] = sv
+        x, y = X[k, 0] * inv_h, X[k, 1] * inv_h
+        U[k, 0] = _gather(u, x - off[0, 0], y - off[0, 1], kid, n)
+        U[k, 1] = _gather(v, x - off[1, 0], y - off[1, 1], kid, n)
 
 
 @njit(cache=True, fastmath=True)

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import delta
 from .fluid import spectral_half
+from .forces import ForceSet
 
 
 class LinearisedIB:
@@ -35,8 +36,7 @@ class LinearisedIB:
 
     def forces(self, X, models, out):
         out[...] = 0.0
-        for f in models:
-            f.add(X, self.m.t, out)
+        ForceSet(models, len(X)).add(X, self.m.t, out)
 
     def stiffness(self, V, models, out):
         """out = K V by central differences of the force (−dF/dX)."""

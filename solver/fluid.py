@@ -3,7 +3,7 @@ exact spectral projection with the symbols of the finite-difference operators, o
 (centred D⁰, as Peskin 2002) or a staggered MAC grid (compact divergence and gradient: D·G is the
 5-point Laplacian, better discrete volume conservation of immersed membranes, Griffith 2012). 8 real FFTs per step: û is kept in spectral space."""
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .grid import FFTPlans
 
@@ -31,20 +31,19 @@ def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
     return max(abs(uc), abs(vc))
 
 
-@njit(cache=True, fastmath=True)
-def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
-    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic); returns max |u|_∞ of both components."""
+def _advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax):
+    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic); returns max |u|_∞ of both components
+    (rows in parallel when compiled with parallel=True; rowmax: one slot per row)."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
-    umax = 0.0
-    for j in range(n):
+    for j in prange(n):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
-        umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, 0, n - 1, 1))
+        m = _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, 0, n - 1, 1)
         for i in range(1, n - 1):
-            umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, i - 1, i + 1))
-        umax = max(umax, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, n - 1, n - 2, 0))
-    return umax
+            m = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, i - 1, i + 1))
+        rowmax[j] = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, n - 1, n - 2, 0))
+    return rowmax.max()
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -75,33 +74,29 @@ def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im,
     return max(abs(uc), abs(vc))
 
 
-@njit(cache=True, fastmath=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h):
+def _advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
     N = ½[(u·∇)u + ∇·(uu)] with second-order averages; returns max |u|_∞."""
     n = u.shape[0]
     c2 = 0.5 / (2.0 * h)
     c1 = 0.5 / h
-    umax = 0.0
-    for j in range(n):
+    for j in prange(n):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
-        umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, 0, n - 1, 1))
+        m = _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, 0, n - 1, 1)
         for i in range(1, n - 1):
-            umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, i - 1,
-                                      i + 1))
-        umax = max(umax, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, n - 1, n - 2, 0))
-    return umax
+            m = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, i - 1, i + 1))
+        rowmax[j] = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, n - 1, n - 2, 0))
+    return rowmax.max()
 
 
-@njit(cache=True, fastmath=True)
-def spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
+def _spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
     """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L), written (× scale) into the inverse-FFT buffer only.
     ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
     gradient is −conj of it), lx, ly: of the 1D second differences (L = lx + ly).
     P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected."""
     ny, nx = uh.shape[1], uh.shape[2]
-    for j in range(ny):
+    for j in prange(ny):
         b = ay[j]
         bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
@@ -118,11 +113,10 @@ def spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
             out_inv[1, j, i] = wy * d
 
 
-@njit(cache=True, fastmath=True)
-def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale):
+def _spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale):
     """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; p̂ = −ρ q/Δt from the projection."""
     ny, nx = uh.shape[1], uh.shape[2]
-    for j in range(ny):
+    for j in prange(ny):
         b = ay[j]
         bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
@@ -148,11 +142,36 @@ def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, sca
             out_inv[1, j, i] = wy * scale
 
 
+def _compile(parallel):
+    jit = njit(cache=not parallel, fastmath=True, parallel=parallel)   # one cache entry per Python function
+    return {"advection": jit(_advection_rhs), "advection_mac": jit(_advection_rhs_mac),
+            "spectral_half": jit(_spectral_half), "spectral_full": jit(_spectral_full)}
+
+
+KERNELS = {1: _compile(False)}            # serial kernels; the prange loops run on threads in KERNELS[2]
+spectral_half = KERNELS[1]["spectral_half"]
+advection_rhs_mac = KERNELS[1]["advection_mac"]
+
+
+def kernels(threads):
+    """Grid kernels for `threads` threads (numba parallel loops when threads > 1)."""
+    if threads <= 1:
+        return KERNELS[1]
+    if 2 not in KERNELS:
+        KERNELS[2] = _compile(True)
+    import numba
+    numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    return KERNELS[2]
+
+
 class Fluid:
     """Fluid state (û in spectral space, u in physical space) and the two half-steps of the scheme."""
 
     def __init__(self, grid, rho, mu, store_pressure=False):
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
+        self.threads = grid.threads
+        self._k = kernels(self.threads)
+        self._rowmax = np.zeros(grid.n)
         self.nu = self.mu / self.rho
         self.u = grid.real_array(2)          # uⁿ (physical)
         self.u_half = grid.real_array(2)     # u½ (physical)
@@ -161,7 +180,7 @@ class Fluid:
         self._c = grid.spectral_array(2)     # spectral FFT buffers
         self.ph = grid.spectral_array()
         self.store_pressure = store_pressure
-        self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half})
+        self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
         self._scale = 1.0 / grid.n**2
         self._nof = np.zeros((1, 1))
         self.max_u = 0.0
@@ -178,9 +197,11 @@ class Fluid:
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
         if g.staggered:
-            umax = advection_rhs_mac(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h)
+            umax = self._k["advection_mac"](vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1],
+                                            g.h, self._rowmax)
         else:
-            umax = advection_rhs(vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h)
+            umax = self._k["advection"](vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h,
+                                        self._rowmax)
         self.plans.forward(0)
         self.plans.forward(1)
         return umax
@@ -189,8 +210,7 @@ class Fluid:
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self.max_u = self._rhs(self.u, force)
-        spectral_half(self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu,
-                      self._scale)
+        self._k["spectral_half"](self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu, self._scale)
         self.plans.inverse("u_half", 0)
         self.plans.inverse("u_half", 1)
 
@@ -198,8 +218,8 @@ class Fluid:
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
         g = self.grid
         self._rhs(self.u_half, force)
-        spectral_full(self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly, dt,
-                      self.nu, self.rho, self._scale)
+        self._k["spectral_full"](self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly,
+                                 dt, self.nu, self.rho, self._scale)
         self.plans.inverse("u", 0)
         self.plans.inverse("u", 1)
 

@@ -35,9 +35,12 @@ def beam_forces(X, a, b, c, k, cx, cy, F):
 
 
 @njit(cache=True, fastmath=True)
-def target_forces(X, idx, k, Y, F):
+def target_forces(X, idx, k, Y, F, support):
     for s in range(idx.shape[0]):
         i = idx[s]
+        if support:
+            F[i, 0] = 0.0
+            F[i, 1] = 0.0
         F[i, 0] += k[s] * (Y[s, 0] - X[i, 0])
         F[i, 1] += k[s] * (Y[s, 1] - X[i, 1])
 
@@ -84,22 +87,50 @@ class Beams:
 
 
 class Targets:
-    """Target points: F = k (Y − X). `motion(t) -> Y` (optional) moves the targets."""
+    """Target points: F = k (Y − X). `motion(t) -> Y` (optional) moves the targets.
+    `support=True`: the points belong to a rigid support that takes the load of the structure attached to
+    it (its reaction cancels the springs' and beams' forces there), so only the target force reaches the
+    fluid; the model is then applied after all others (IBModel orders it last)."""
     kind = "targets"
-    def __init__(self, idx, stiffness, Y, motion=None, name="targets"):
+    def __init__(self, idx, stiffness, Y, motion=None, name="targets", support=False):
         self.idx = np.ascontiguousarray(idx, dtype=np.int64)
         self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.idx.shape), dtype=float).copy()
         self.Y = np.ascontiguousarray(Y, dtype=float).copy()
-        self.motion, self.name = motion, name
+        self.motion, self.name, self.support = motion, name, bool(support)
 
     def add(self, X, t, F):
         if self.motion is not None:
             self.Y[...] = self.motion(t)
-        target_forces(X, self.idx, self.stiffness, self.Y, F)
+        target_forces(X, self.idx, self.stiffness, self.Y, F, self.support)
 
     def energy(self, X):
         return 0.5 * np.sum(self.stiffness * np.sum((X[self.idx] - self.Y) ** 2, axis=1))
 
+
+
+class ForceSet:
+    """The total node force of several models. Models attached to a rigid support (Targets with
+    support=True) see the support points at their targets Y, so the support takes their load
+    conservatively, and the support points feel only their target force."""
+
+    def __init__(self, models, nb):
+        self.supports = [m for m in models if getattr(m, "support", False)]
+        self.models = [m for m in models if m not in self.supports]
+        self._X = np.zeros((nb, 2)) if self.supports else None
+
+    def add(self, X, t, F):
+        Xs = X
+        if self.supports:
+            Xs = self._X
+            Xs[...] = X
+            for s in self.supports:
+                if s.motion is not None:
+                    s.Y[...] = s.motion(t)
+                Xs[s.idx] = s.Y
+        for m in self.models:
+            m.add(Xs, t, F)
+        for s in self.supports:
+            s.add(X, t, F)
 
 
 FORCES = {"springs": Springs, "beams": Beams, "targets": Targets}

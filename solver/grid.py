@@ -41,10 +41,11 @@ class Grid:
     'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
     `offsets[c]` = (x, y) offset in units of h of velocity component c."""
 
-    def __init__(self, n, length=1.0, layout="staggered"):
+    def __init__(self, n, length=1.0, layout="staggered", threads=1):
         if layout not in LAYOUTS:
             raise ValueError(f"unknown grid layout {layout!r}; choose one of {LAYOUTS}")
         self.layout, self.staggered = layout, layout == "staggered"
+        self.threads = int(threads)                # FFTW plans and numba grid loops
         self.offsets = np.array([[0.5, 0.0], [0.0, 0.5]]) if self.staggered else np.zeros((2, 2))
         self.n = int(n)
         self.length = float(length)

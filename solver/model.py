@@ -3,6 +3,7 @@ import numpy as np
 
 from . import delta
 from .fluid import Fluid
+from .forces import ForceSet
 from .grid import Grid
 from .dt_estimate import structural_dt
 from .timestep import check_state
@@ -65,11 +66,11 @@ class IBModel(FluidModel):
         self.U = np.zeros((nb, 2))
         self.F = np.zeros((nb, 2))
         self.f = grid.real_array(2)
+        self.force_set = ForceSet(self.forces, nb)
 
     def compute_forces(self, X, t):
         self.F[...] = 0.0
-        for m in self.forces:
-            m.add(X, t, self.F)
+        self.force_set.add(X, t, self.F)
         return self.F
 
     def step(self, dt):
@@ -125,4 +126,5 @@ class IBModel(FluidModel):
 
 
 def make_grid(cfg):
-    return Grid(cfg["grid"]["n"], cfg["grid"]["length"], cfg["grid"]["layout"])
+    g = cfg["grid"]
+    return Grid(g["n"], g["length"], g["layout"], g["threads"])

@@ -66,3 +66,31 @@ def test_spring_rest_length():
     F[...] = 0
     s.add(X, 0, F)
     assert np.allclose(F[0], [2.0 * 0.2, 0]) and np.allclose(F[1], [-0.4, 0])
+
+
+def test_rigid_support_is_conservative_and_takes_the_load():
+    """ForceSet with a support: F = −∇E, E = E_springs(X with the support points at Y) + E_targets(X); the
+    support points feel their targets only (the springs' pull on them goes into the support)."""
+    from solver.forces import ForceSet
+    rng = np.random.default_rng(5)
+    nb = 12
+    springs = Springs(np.arange(nb), np.roll(np.arange(nb), -1), rng.uniform(1, 3, nb), rng.uniform(0, 0.1, nb))
+    sup = Targets(np.array([0, 5]), rng.uniform(1, 3, 2), rng.uniform(0, 1, (2, 2)), support=True)
+    fs = ForceSet([sup, springs], nb)
+    X = rng.uniform(0, 1, (nb, 2))
+
+    def energy(X):
+        Xs = X.copy()
+        Xs[sup.idx] = sup.Y
+        return springs.energy(Xs) + sup.energy(X)
+    F = np.zeros_like(X)
+    fs.add(X, 0.0, F)
+    G = np.zeros_like(X)
+    for k in range(X.size):
+        e = np.zeros_like(X)
+        e.flat[k] = 1e-6
+        G.flat[k] = -(energy(X + e) - energy(X - e)) / 2e-6
+    assert np.allclose(F, G, atol=1e-6)
+    only = np.zeros_like(X)
+    Targets(sup.idx, sup.stiffness, sup.Y).add(X, 0.0, only)
+    assert np.allclose(F[sup.idx], only[sup.idx])

@@ -40,6 +40,8 @@ SCHEMA = {
                               units="M L3 T-2"),
     "target_stiffness": Spec("number", 1.0e6, "target-point stiffness κ (force per length per displacement)",
                              lo=0, lo_open=True, units="M T-2"),
+    "rigid_support": Spec("bool", True, "the rigid parts take the load of the flexible walls tethered to them "
+                          "(false: the tethers pull the target points, 0.18 h at κ = 1e6, N = 128)"),
     "muscle": {
         "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
                     lo=0, lo_open=True, units="M T-2"),
@@ -134,7 +136,8 @@ def build(cfg):
     S = sc["stretching_stiffness"] * sc["stiffness"]
     B = sc["bending_stiffness"] * sc["stiffness"]
     held = np.concatenate([st.groups[g] for g in ("rigid_outer", "rigid_inner", "pericardium")])
-    forces = [Targets(held, sc["target_stiffness"] * ds, st.X[held], name="targets")]
+    forces = [Targets(held, sc["target_stiffness"] * ds, st.X[held], name="targets",
+                      support=sc["rigid_support"])]
     for wall in ("outer", "inner"):
         ch = idx[wall + "_chain"]
         rest = np.linalg.norm(st.X[ch[1:]] - st.X[ch[:-1]], axis=1)
