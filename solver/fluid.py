@@ -3,7 +3,9 @@ exact spectral projection with the symbols of the finite-difference operators, o
 (centred D⁰, as Peskin 2002) or a staggered MAC grid (compact divergence and gradient: D·G is the
 5-point Laplacian, better discrete volume conservation of immersed membranes, Griffith 2012). 8 real FFTs per step: û is kept in spectral space."""
 import numpy as np
-from numba import njit, prange
+from concurrent.futures import ThreadPoolExecutor
+
+from numba import njit
 
 from .grid import FFTPlans
 
@@ -31,19 +33,19 @@ def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
     return max(abs(uc), abs(vc))
 
 
-def _advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax):
-    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic); returns max |u|_∞ of both components
-    (rows in parallel when compiled with parallel=True; rowmax: one slot per row)."""
+@njit(cache=True, fastmath=True, nogil=True)
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
+    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic) on rows j0 ≤ j < j1; rowmax[j] = max |u|
+    of both components on row j."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
-    for j in prange(n):
+    for j in range(j0, j1):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
         m = _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, 0, n - 1, 1)
         for i in range(1, n - 1):
             m = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, i - 1, i + 1))
         rowmax[j] = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, n - 1, n - 2, 0))
-    return rowmax.max()
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -74,29 +76,30 @@ def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im,
     return max(abs(uc), abs(vc))
 
 
-def _advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax):
+@njit(cache=True, fastmath=True, nogil=True)
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
-    N = ½[(u·∇)u + ∇·(uu)] with second-order averages; returns max |u|_∞."""
+    N = ½[(u·∇)u + ∇·(uu)] with second-order averages, rows j0 ≤ j < j1; rowmax as in advection_rhs."""
     n = u.shape[0]
     c2 = 0.5 / (2.0 * h)
     c1 = 0.5 / h
-    for j in prange(n):
+    for j in range(j0, j1):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
         m = _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, 0, n - 1, 1)
         for i in range(1, n - 1):
             m = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, i - 1, i + 1))
         rowmax[j] = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, n - 1, n - 2, 0))
-    return rowmax.max()
 
 
-def _spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
+@njit(cache=True, fastmath=True, nogil=True)
+def spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale, j0, j1):
     """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L), written (× scale) into the inverse-FFT buffer only.
     ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
     gradient is −conj of it), lx, ly: of the 1D second differences (L = lx + ly).
-    P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected."""
-    ny, nx = uh.shape[1], uh.shape[2]
-    for j in prange(ny):
+    P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected. Rows j0 ≤ j < j1."""
+    nx = uh.shape[2]
+    for j in range(j0, j1):
         b = ay[j]
         bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
@@ -113,10 +116,12 @@ def _spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale):
             out_inv[1, j, i] = wy * d
 
 
-def _spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale):
-    """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; p̂ = −ρ q/Δt from the projection."""
-    ny, nx = uh.shape[1], uh.shape[2]
-    for j in prange(ny):
+@njit(cache=True, fastmath=True, nogil=True)
+def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale, j0, j1):
+    """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; p̂ = −ρ q/Δt from the projection.
+    Rows j0 ≤ j < j1."""
+    nx = uh.shape[2]
+    for j in range(j0, j1):
         b = ay[j]
         bb = b.real * b.real + b.imag * b.imag
         for i in range(nx):
@@ -142,36 +147,17 @@ def _spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, sc
             out_inv[1, j, i] = wy * scale
 
 
-def _compile(parallel):
-    jit = njit(cache=not parallel, fastmath=True, parallel=parallel)   # one cache entry per Python function
-    return {"advection": jit(_advection_rhs), "advection_mac": jit(_advection_rhs_mac),
-            "spectral_half": jit(_spectral_half), "spectral_full": jit(_spectral_full)}
-
-
-KERNELS = {1: _compile(False)}            # serial kernels; the prange loops run on threads in KERNELS[2]
-spectral_half = KERNELS[1]["spectral_half"]
-advection_rhs_mac = KERNELS[1]["advection_mac"]
-
-
-def kernels(threads):
-    """Grid kernels for `threads` threads (numba parallel loops when threads > 1)."""
-    if threads <= 1:
-        return KERNELS[1]
-    if 2 not in KERNELS:
-        KERNELS[2] = _compile(True)
-    import numba
-    numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
-    return KERNELS[2]
-
-
 class Fluid:
-    """Fluid state (û in spectral space, u in physical space) and the two half-steps of the scheme."""
+    """Fluid state (û in spectral space, u in physical space) and the two half-steps of the scheme.
+    With grid.threads = T > 1 the grid kernels run on T row blocks (a pool of T − 1 worker threads; the
+    kernels release the GIL) and the FFTs are batched plans on T FFTW threads."""
 
     def __init__(self, grid, rho, mu, store_pressure=False):
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
         self.threads = grid.threads
-        self._k = kernels(self.threads)
+        self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
         self._rowmax = np.zeros(grid.n)
+        self._blocks = np.linspace(0, grid.n, self.threads + 1).astype(int)
         self.nu = self.mu / self.rho
         self.u = grid.real_array(2)          # uⁿ (physical)
         self.u_half = grid.real_array(2)     # u½ (physical)
@@ -196,32 +182,36 @@ class Fluid:
         has_f = force is not None
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
-        if g.staggered:
-            umax = self._k["advection_mac"](vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1],
-                                            g.h, self._rowmax)
-        else:
-            umax = self._k["advection"](vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h,
-                                        self._rowmax)
-        self.plans.forward(0)
-        self.plans.forward(1)
-        return umax
+        kernel = advection_rhs_mac if g.staggered else advection_rhs
+        self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax)
+        self.plans.forward_all()
+        return self._rowmax.max()
+
+    def _rows(self, kernel, *args):
+        """kernel(*args, j0, j1) over all rows, in blocks on the pool when threads > 1."""
+        b = self._blocks
+        if self._pool is None:
+            kernel(*args, 0, self.grid.n)
+            return
+        futures = [self._pool.submit(kernel, *args, b[k], b[k + 1]) for k in range(1, self.threads)]
+        kernel(*args, b[0], b[1])
+        for f in futures:
+            f.result()
 
     def half_step(self, dt, force=None):
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self.max_u = self._rhs(self.u, force)
-        self._k["spectral_half"](self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu, self._scale)
-        self.plans.inverse("u_half", 0)
-        self.plans.inverse("u_half", 1)
+        self._rows(spectral_half, self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu, self._scale)
+        self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
         g = self.grid
         self._rhs(self.u_half, force)
-        self._k["spectral_full"](self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly,
-                                 dt, self.nu, self.rho, self._scale)
-        self.plans.inverse("u", 0)
-        self.plans.inverse("u", 1)
+        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly,
+                   dt, self.nu, self.rho, self._scale)
+        self.plans.inverse_all("u")
 
     def step(self, dt, force=None):
         self.half_step(dt, force)

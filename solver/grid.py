@@ -95,8 +95,11 @@ class Grid:
 
 class FFTPlans:
     """r2c / c2r plans bound to fixed buffers. `forward(i)` transforms real[i] -> spec[i];
-    `inverse(i, out)` transforms spec[i] -> out[i] (out is one of the registered targets).
-    Unnormalised (FFTW convention): the caller folds 1/N^2 into its spectral update."""
+    `inverse(i, out)` transforms spec[i] -> out[i] (out is one of the registered targets); `forward_all()`,
+    `inverse_all(out)` do every component: one plan per component on one thread (faster there), one
+    batched plan on `threads` FFTW threads otherwise (2.0× on 2 cores at 512², against 1.7× for two
+    single-thread plans side by side). Unnormalised (FFTW convention): the caller folds 1/N^2 into its
+    spectral update."""
 
     def __init__(self, grid, real, spec, targets, flags=("FFTW_MEASURE",), threads=1):
         _load_wisdom()
@@ -110,6 +113,13 @@ class FFTPlans:
             self._inv[name] = [pyfftw.FFTW(spec[i], out[i], axes=(0, 1), direction="FFTW_BACKWARD",
                                            flags=flags + ("FFTW_DESTROY_INPUT",), threads=threads)
                                for i in range(out.shape[0])]
+        self._fwd_all = self._inv_all = None
+        if threads > 1:
+            self._fwd_all = pyfftw.FFTW(real, spec, axes=(1, 2), direction="FFTW_FORWARD", flags=flags,
+                                        threads=threads)
+            self._inv_all = {name: pyfftw.FFTW(spec, out, axes=(1, 2), direction="FFTW_BACKWARD",
+                                               flags=flags + ("FFTW_DESTROY_INPUT",), threads=threads)
+                             for name, out in targets.items()}
         if pyfftw.export_wisdom() != before:
             _save_wisdom()
         self.count = 0
@@ -121,3 +131,19 @@ class FFTPlans:
     def inverse(self, name, i):
         self._inv[name][i].execute()
         self.count += 1
+
+    def forward_all(self):
+        if self._fwd_all is None:
+            for i in range(len(self._fwd)):
+                self.forward(i)
+            return
+        self._fwd_all.execute()
+        self.count += len(self._fwd)
+
+    def inverse_all(self, name):
+        if self._inv_all is None:
+            for i in range(len(self._inv[name])):
+                self.inverse(name, i)
+            return
+        self._inv_all[name].execute()
+        self.count += len(self._inv[name])

@@ -57,3 +57,19 @@ def test_divergence_free_after_step(layout):
     else:                       # centred D0 (the unprojected k ∈ {0, N/2} modes are in its kernel)
         div = (np.roll(u, -1, 1) - np.roll(u, 1, 1) + np.roll(v, -1, 0) - np.roll(v, 1, 0)) / (2 * h)
     assert np.abs(div).max() < 1e-9 * np.abs(u).max() / h
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_two_threads_give_the_serial_result(layout):
+    """grid.threads = 2 (row blocks on a worker thread, batched FFTW plans on 2 threads) changes only
+    round-off: an IB racetrack run agrees with the serial one to 1e-12 relative."""
+    X, U = {}, {}
+    for threads in (1, 2):
+        cfg = resolve({"scene": {"type": "racetrack"}, "grid": {"n": 64, "layout": layout, "threads": threads},
+                       "time": {"t_end": 0.02}})
+        scene, sim = prepare(cfg)
+        sim.run()
+        X[threads], U[threads] = scene.model.X.copy(), scene.model.fluid.u.copy()
+    assert np.abs(X[2] - X[1]).max() < 1e-12
+    assert np.abs(U[2] - U[1]).max() < 1e-12 * max(1.0, np.abs(U[1]).max())
+    assert np.abs(U[1]).max() > 0
