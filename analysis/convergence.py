@@ -14,7 +14,8 @@ PHASES = 400
 
 
 def last_beat(path):
-    """(mean U* over the last beat, U* on a phase grid over the last beat, wall time, N, dt)."""
+    """(mean U* over the last beat, U* on a phase grid over the last beat, wall time without compilation, N,
+    dt)."""
     with xr.open_dataset(path) as ds:
         n = int(ds.attrs["beats_used"])
         t, u = ds.time.values, ds.u_star.values
@@ -22,7 +23,8 @@ def last_beat(path):
         phase = (np.arange(PHASES) + 0.5) / PHASES
         wave = np.interp(phase, t[sel] - (n - 1), u[sel])
         cfg = json.loads(ds.attrs["config"])
-        return float(u[sel].mean()), wave, float(ds.attrs["wall_time_s"]), cfg["grid"]["n"], float(ds.attrs["dt"])
+        wall = float(ds.attrs["seconds_per_step"]) * int(ds.attrs["steps"])
+        return float(u[sel].mean()), wave, wall, cfg["grid"]["n"], float(ds.attrs["dt"])
 
 
 def richardson(values, ratio=2.0):

@@ -21,8 +21,9 @@ COLUMNS = {
     "max_occlusion": ("1", "maximum occlusion 1 - min diameter / d"),
     "area_drift": ("1", "relative change of the enclosed tube area over the run"),
     "max_cfl": ("1", "maximum advective CFL number"),
-    "wall_time_s": ("s", "wall time of the run"),
-    "seconds_per_step": ("s", "mean wall time per step"),
+    "wall_time_s": ("s", "wall time of the time loop (includes the first step's numba compilation)"),
+    "seconds_per_step": ("s", "wall time per step without the first step (no compilation)"),
+    "first_step_s": ("s", "wall time of the first step (numba compilation when the cache is cold)"),
     "dt": ("T", "time step"),
     "k_m": ("M T-2", "muscle stiffness k_m used"),
 }

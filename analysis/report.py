@@ -112,17 +112,25 @@ def verification(paths):
         bis = paths.get("stability_bisection")
         if bis and os.path.exists(bis):
             b = pd.read_csv(bis)
-            out += [md_table(b, ["stiffness", "Wo", "dt", "limit_combined", "largest_stable_dt",
-                                 "auto_over_largest_stable", "formula_over_largest_stable", "dt_binding"]), "",
+            out += [md_table(b, ["stiffness", "Wo", "spacing", "dt", "limit_combined", "largest_stable_dt",
+                                 "auto_over_largest_stable", "estimate_over_largest_stable", "dt_binding"]), "",
                     f"dt auto runs at {b.auto_over_largest_stable.min():.2f}–{b.auto_over_largest_stable.max():.2f} "
-                    "of the largest stable fixed step found by bisection; the limit formula is at "
-                    f"{b.formula_over_largest_stable.min():.2f}–{b.formula_over_largest_stable.max():.2f} of it.", ""]
+                    "of the largest stable fixed step found by bisection; the structural estimate "
+                    "2/√λmax(J P S K/ρ) is at "
+                    f"{b.estimate_over_largest_stable.min():.2f}–{b.estimate_over_largest_stable.max():.2f} of it.", ""]
             for s, g in b.groupby("stiffness"):
                 binding = ", ".join(sorted(set(g.dt_binding.dropna().astype(str)))) or "none"
                 out.append(f"- stiffness ×{s:g}: binding limit {binding}; largest stable dt "
-                           f"{g.largest_stable_dt.min():.3g}–{g.largest_stable_dt.max():.3g} over Wo "
-                           f"(formula/measured {g.formula_over_largest_stable.mean():.2f}).")
+                           f"{g.largest_stable_dt.min():.3g}–{g.largest_stable_dt.max():.3g} over Wo and spacing "
+                           f"(estimate/measured {g.estimate_over_largest_stable.mean():.2f}).")
             out.append("")
+        mem = paths.get("stability_membrane")
+        if mem and os.path.exists(mem):
+            b = pd.read_csv(mem)
+            out += ["Membrane (the rubber band: 0.2 × 0.4 ellipse, 2N points at 0.969 h, zero-rest springs, "
+                    "rule `stability_membrane`):", "",
+                    md_table(b, ["N", "layout", "dt", "limit_combined", "largest_stable_dt", "auto_over_largest_stable",
+                                 "estimate_over_largest_stable", "dt_binding"]), ""]
     return out
 
 

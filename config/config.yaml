@@ -59,3 +59,5 @@ stability:
   beats: 0.25                         # simulated beats per probe
   bisection_steps: 5                  # bisection iterations for the largest stable fixed dt
   bisection_D: 100.0
+  spacing: [0.25, 0.5, 1.0]           # extra bisections at stiffness 1 (Lagrangian spacing / h)
+  membrane: {n: [64, 128], layout: [staggered, collocated]}   # the rubber-band membrane

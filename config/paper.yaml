@@ -41,4 +41,6 @@ stability:
   beats: 0.5
   bisection_steps: 6
   bisection_D: 100.0
+  spacing: [0.25, 0.5, 1.0]
+  membrane: {n: [128, 256], layout: [staggered, collocated]}
 report: {verification: true}

@@ -34,4 +34,5 @@ stability:                      # two cases: one runs, one (Wo = 2000 > 1000) mu
   beats: 0.02
   bisection_steps: 1
   bisection_D: 100.0
+  membrane: {n: [32], layout: [staggered]}
 report: {verification: true}

@@ -1,15 +1,22 @@
-"""Benchmark table: `python -m solver.bench [--sizes 128 256 512] [--repeats 5]`.
+"""Benchmark tables: `python -m solver.bench [--sizes 128 256 512] [--repeats 5] [--threads 1 2]`.
 
-Per N: ≈ 4N Lagrangian points (a spring membrane of ≈ 2N points at ds = h/2 and ≈ 2N target points), ms per
-IB step (median of repeated blocks), the 8 FFTs of a step alone, their ratio, the FitzHugh-Nagumo cable step at
-the racetrack's default cable resolution, Python-heap bytes allocated per step inside the loop (tracemalloc),
-and peak resident memory."""
+Membrane table, per N: ≈ 4N Lagrangian points (a spring membrane of ≈ 2N points at ds = h/2 and ≈ 2N target
+points), ms per IB step (median of repeated blocks), the 8 FFTs of a step alone, their ratio, the
+FitzHugh-Nagumo cable step at the racetrack's default cable resolution, Python-heap bytes allocated per step
+inside the loop (tracemalloc), and peak resident memory.
+
+Racetrack table, per N and thread count: the default racetrack (D = 100, Wo = 1) with dt: auto, ms per step,
+its ratio to the 8-FFT time, the share of each phase of the step (instrumented run), steps per beat and wall
+seconds per beat (steps per beat × ms per step)."""
 import argparse
+import contextlib
 import resource
 import time
 import tracemalloc
 
 import numpy as np
+
+from . import delta
 
 from .fhn import Cable, FHNParams
 from .forces import Springs, Targets
@@ -56,6 +63,60 @@ def time_cable(n_nodes, dt_f, steps, repeats):
     return float(np.median(samples))
 
 
+@contextlib.contextmanager
+def phase_timer(model, acc):
+    """Accumulate wall seconds per phase of IBModel.step into `acc` while active (wraps the calls)."""
+    def timed(name, fn):
+        def call(*args):
+            t0 = time.perf_counter()
+            out = fn(*args)
+            acc[name] = acc.get(name, 0.0) + time.perf_counter() - t0
+            return out
+        return call
+    saved = {k: getattr(delta, k) for k in ("interpolate", "spread", "zero_footprint")}
+    names = {"interpolate": "interpolation", "spread": "spreading", "zero_footprint": "clear force"}
+    for k, fn in saved.items():
+        setattr(delta, k, timed(names[k], fn))
+    fl = model.fluid
+    fl.half_step, fl.full_step = timed("fluid", fl.half_step), timed("fluid", fl.full_step)
+    model.compute_forces = timed("forces", model.compute_forces)
+    model.drivers = [timed("FHN + muscles", d) for d in model.drivers]
+    try:
+        yield acc
+    finally:
+        for k, fn in saved.items():
+            setattr(delta, k, fn)
+        for obj, attr in ((fl, "half_step"), (fl, "full_step"), (model, "compute_forces"), (model, "drivers")):
+            obj.__dict__.pop(attr, None)
+
+
+PHASES = ("fluid", "interpolation", "spreading", "clear force", "forces", "FHN + muscles")
+
+
+def racetrack_row(n, threads, repeats):
+    from .config import resolve
+    from .run import prepare
+    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
+                   "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0}})
+    scene, sim = prepare(cfg)
+    m, dt = scene.model, sim.dt
+    for _ in range(20):
+        m.step(dt)                              # compile, leave the start-up transient
+    steps = max(20, int(2e6 / n**2))
+    t_step = time_steps(m, dt, steps, repeats)
+    t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
+    acc = {}
+    with phase_timer(m, acc):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            m.step(dt)
+        total = time.perf_counter() - t0
+    share = [100 * acc.get(p, 0.0) / total for p in PHASES]
+    per_beat = round(scene.period / dt)
+    return (n, threads, m.structure.nb, 1e3 * t_step, 1e3 * t_fft, t_step / t_fft, *share,
+            100 - sum(share), per_beat, per_beat * t_step, sim.binding)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m solver.bench", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -63,7 +124,24 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--kernel", default="cosine")
     ap.add_argument("--layout", default="staggered", choices=["staggered", "collocated"])
+    ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts of the racetrack rows")
+    ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)
+    if not args.no_membrane:
+        membrane_table(args)
+    hdr = ("N", "threads", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES), "other %",
+           "steps/beat", "s/beat", "dt set by")
+    print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases from an instrumented run)\n")
+    print("| " + " | ".join(hdr) + " |")
+    print("|" + "---|" * len(hdr))
+    for n in args.sizes:
+        for th in args.threads:
+            r = racetrack_row(n, th, args.repeats)
+            print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.3f} | {r[4]:.3f} | {r[5]:.2f} | "
+                  + " | ".join(f"{x:.1f}" for x in r[6:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} |")
+
+
+def membrane_table(args):
     rows = []
     for n in args.sizes:
         m = build(n, args.kernel, args.layout)

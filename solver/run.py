@@ -1,6 +1,7 @@
 """One run: config -> scene -> dt policy -> Simulation -> NetCDF (atomic). Used by the CLI and the workflow."""
 import logging
 import math
+import time
 
 import xarray as xr
 
@@ -14,6 +15,7 @@ log = logging.getLogger("solver")
 def prepare(cfg, out=None):
     """Build the scene and its Simulation (dt chosen, recorders attached) without running it."""
     from .scenes import SCENES, add_output_recorders
+    start = time.perf_counter()
     module = SCENES[cfg["scene"]["type"]]
     scene = add_output_recorders(module.build(cfg), cfg)
     m = scene.model
@@ -37,6 +39,7 @@ def prepare(cfg, out=None):
                      checkpoint_every=cfg["time"]["checkpoint_every"], label=cfg["scene"]["type"],
                      beat_period=scene.period, u_runaway=1e3 * u_scale if u_scale else None)
     sim.limits = limits
+    sim.startup_s = time.perf_counter() - start
     return scene, sim
 
 
@@ -57,7 +60,8 @@ def run(cfg, out, resume=False):
 
 def dataset(scene, sim, cfg):
     run_attrs = {"dt": sim.dt, "dt_binding_limit": sim.binding, "steps": sim.model.steps,
-                 "wall_time_s": sim.wall, "seconds_per_step": sim.wall / max(sim.model.steps, 1),
+                 "wall_time_s": sim.wall, "seconds_per_step": sim.seconds_per_step,
+                 "first_step_s": sim.first_step_s, "startup_s": sim.startup_s, "threads": cfg["grid"]["threads"],
                  "max_cfl": sim.max_cfl, "stop_reason": sim.stop_reason}
     run_attrs.update({f"dt_limit_{k.strip('_')}": v for k, v in sim.limits.items()})
     run_attrs.update(scene.finish(sim))

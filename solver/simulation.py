@@ -46,6 +46,7 @@ class Simulation:
         self.beat_period = beat_period
         self.stop_reason = None
         self.wall = 0.0
+        self.first_step_s = 0.0          # the first step of a run() call: includes numba compilation
 
     def _guard(self):
         cfl = self.model.guard(self.dt, self.binding, self.u_runaway)
@@ -63,8 +64,12 @@ class Simulation:
         if m.steps == 0:
             for r in self.recorders:
                 r(m)
+        first = True
         while m.steps < self.n_steps and self.stop_reason is None:
             m.step(self.dt)
+            if first:
+                self.first_step_s = time.perf_counter() - t0
+                first = False
             self._guard()
             for r in self.recorders:
                 if m.steps % r.every == 0:
@@ -88,9 +93,18 @@ class Simulation:
         self.steps_run = m.steps - start_steps
         if self.stop_reason is None:
             self.stop_reason = "t_end reached"
-        log.info("%s: done after %d steps (t = %.5g), %.2f s wall, %.3f ms/step; stop: %s", self.label,
-                 m.steps, m.t, self.wall, 1e3 * self.wall / max(self.steps_run, 1), self.stop_reason)
+        log.info("%s: done after %d steps (t = %.5g), %.2f s wall (first step %.2f s), %.3f ms/step; stop: %s",
+                 self.label, m.steps, m.t, self.wall, self.first_step_s, 1e3 * self.seconds_per_step,
+                 self.stop_reason)
         return self
+
+    @property
+    def seconds_per_step(self):
+        """Wall seconds per step without the first step of the last run() call (compilation)."""
+        n = getattr(self, "steps_run", 0)
+        if n <= 1:
+            return self.wall / max(n, 1)
+        return max(self.wall - self.first_step_s, 0.0) / (n - 1)
 
     def _progress(self, elapsed, done):
         m = self.model

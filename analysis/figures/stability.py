@@ -1,4 +1,4 @@
-"""Largest stable fixed dt against the stiffness multiplier, per Wo, with the auto step and the formula."""
+"""Largest stable fixed dt against the stiffness multiplier, per Wo, with the auto step and the estimate."""
 from .style import save, subplots
 
 
@@ -8,7 +8,7 @@ def plot(bis, outputs):
         g = g.sort_values("stiffness")
         ax.loglog(g.stiffness, g.largest_stable_dt, "o-", color=f"C{k}", label=f"largest stable dt, Wo = {Wo:g}")
         ax.loglog(g.stiffness, g.dt, "s--", color=f"C{k}", ms=3, label=f"dt auto, Wo = {Wo:g}")
-        ax.loglog(g.stiffness, g.limit_combined, ":", color=f"C{k}", label=f"limit formula, Wo = {Wo:g}")
+        ax.loglog(g.stiffness, g.limit_combined, ":", color=f"C{k}", label=f"estimate 2/√λmax, Wo = {Wo:g}")
     ax.set_xlabel("stiffness multiplier")
     ax.set_ylabel("time step (beats)")
     ax.legend(fontsize=6)

@@ -44,3 +44,10 @@ FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar
                 + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG.get("ustar_diff_Wo", [0.1, 10.0])])
 FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
 
+
+def membrane_config(n):
+    """The rubber band: a 0.2 × 0.4 ellipse of 2N zero-rest-length springs (spacing 0.969 h), per-link constant
+    195 at N = 64 (stiffness 2.957·(64/N)²), μ = 0.01, 1.5 time units."""
+    return {"scene": {"type": "ellipse", "a": 0.2, "b": 0.4, "rest_length": 0.0, "spacing": 0.969,
+                      "stiffness": 2.957 * (64 / n) ** 2},
+            "grid": {"n": n}, "fluid": {"mu": 0.01}, "time": {"t_end": 1.5}, "output": {"every": 50}}

@@ -10,11 +10,20 @@ CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for D, W
 STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
                     s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])],
                     D=[fmt(x) for x in STAB.get("D", [100.0])])
-STAB_BISECT = expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}.json",
-                     s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])])
+STAB_BISECT = sorted(set(
+    expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
+           s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])], sp=fmt(0.5))
+    + expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json", s=fmt(1.0),
+             Wo=[fmt(x) for x in STAB.get("Wo", [1.0])], sp=[fmt(x) for x in STAB.get("spacing", [0.5])])))
+MEMBRANE = STAB.get("membrane", {})
+STAB_MEMBRANE = expand("results/stability/membrane/n~{n}_layout~{layout}.json", n=MEMBRANE.get("n", [64, 128]),
+                       layout=MEMBRANE.get("layout", ["staggered", "collocated"]))
+
+
 CONV_OUT = ["results/tables/convergence.csv", "results/tables/convergence_fhn.csv",
             *figure_files("work_precision"), *figure_files("work_precision_fhn")]
-STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.csv", *figure_files("stability")]
+STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.csv",
+            "results/tables/stability_membrane.csv", *figure_files("stability")]
 # the report includes the verification sections when report.verification is true (the default)
 VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config.get("report", {}).get("verification", True) else []
 
@@ -41,7 +50,7 @@ rule convergence_run:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, 1.0, {
             "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), "time.t_end": float(CONV.get("beats", 3)),
             "scene.beats.min": int(math.ceil(CONV.get("beats", 3))), "scene.beats.average": 1}),
-    threads: 1
+    threads: lambda wc: CONV.get("threads", 2) if int(wc.n) >= CONV.get("threads_from_n", 256) else 1
     resources:
         runtime=lambda wc: int(30 * (int(wc.n) / 128) ** 3 / float(wc.dts)) + 10,
         mem_mb=3000,
@@ -96,12 +105,37 @@ rule stability_case:
 
 rule stability_bisect:
     output:
-        "results/stability/bisect/stiffness~{s}_Wo~{Wo}.json",
+        "results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
     log:
-        "results/logs/stability/bisect_stiffness~{s}_Wo~{Wo}.log",
+        "results/logs/stability/bisect_stiffness~{s}_Wo~{Wo}_spacing~{sp}.log",
     params:
-        solver=lambda wc: run_config(config, STAB.get("bisection_D", 100.0), wc.Wo, wc.s, {"scene.beats.min": 1000}),
+        solver=lambda wc: run_config(config, STAB.get("bisection_D", 100.0), wc.Wo, wc.s,
+                                     {"scene.beats.min": 1000, "scene.spacing": float(wc.sp)}),
         iterations=STAB.get("bisection_steps", 5),
+        t_end=None,
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    group:
+        "stability"
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/stability.py"
+
+
+rule stability_membrane:
+    output:
+        "results/stability/membrane/n~{n}_layout~{layout}.json",
+    log:
+        "results/logs/stability/membrane_n~{n}_layout~{layout}.log",
+    wildcard_constraints:
+        n=r"\d+",
+    params:
+        solver=lambda wc: {**membrane_config(int(wc.n)), "grid": {"n": int(wc.n), "layout": wc.layout}},
+        iterations=STAB.get("bisection_steps", 5),
+        t_end=1.5,
     threads: 1
     resources:
         runtime=60,
@@ -118,6 +152,7 @@ rule stability_table:
     input:
         cases=STAB_CASES,
         bisect=STAB_BISECT,
+        membrane=STAB_MEMBRANE,
     output:
         STAB_OUT,
     log:

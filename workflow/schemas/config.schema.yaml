@@ -66,6 +66,8 @@ properties:
       beats: {type: number, exclusiveMinimum: 0, default: 3, description: fixed number of beats of every refinement run}
       fhn_dx: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [4.0, 2.0, 1.0, 0.5, 0.25], description: FHN cable spacings}
       fhn_dt: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 0.05, 0.025, 0.0125], description: FHN time steps}
+      threads: {type: integer, minimum: 1, default: 2, description: "threads of one convergence run with N >= threads_from_n (grid.threads; Snakemake caps it at --cores)"}
+      threads_from_n: {type: integer, minimum: 16, default: 256, description: smallest N whose convergence runs use several threads}
   stability:
     type: object
     description: Stiff and extreme cases (snakemake stability).
@@ -78,6 +80,15 @@ properties:
       beats: {type: number, exclusiveMinimum: 0, default: 0.25, description: simulated beats per case}
       bisection_steps: {type: integer, minimum: 1, default: 5, description: bisection iterations for the largest stable dt}
       bisection_D: {type: number, exclusiveMinimum: 0, default: 100.0, description: D of the bisection probes}
+      spacing: {type: array, items: {type: number, minimum: 0.1, maximum: 1.0}, default: [0.5], description: "Lagrangian spacings (fractions of h) of extra bisections at stiffness 1, every Wo"}
+      membrane:
+        type: object
+        default: {}
+        description: the rubber-band membrane bisections (ellipse scene)
+        additionalProperties: false
+        properties:
+          n: {type: array, items: {type: integer, minimum: 16}, default: [64, 128], description: grid sizes}
+          layout: {type: array, items: {type: string, enum: [staggered, collocated]}, default: [staggered, collocated], description: grid layouts}
   report:
     type: object
     description: Contents of results/report.md.

@@ -7,8 +7,10 @@ from solver.config import resolve
 from solver.run import run
 
 setup_logging(snakemake.log[0], console=False)
+raw = dict(snakemake.params.solver)
+raw["grid"] = {**raw.get("grid", {}), "threads": int(snakemake.threads)}     # the rule's threads: one run's cores
 try:
-    run(resolve(snakemake.params.solver), snakemake.output[0], resume=True)
+    run(resolve(raw), snakemake.output[0], resume=True)
 except Exception:
     logging.getLogger("solver").exception("run failed")
     sys.exit(1)

@@ -11,9 +11,9 @@ wc = dict(snakemake.wildcards)
 if snakemake.rule == "stability_case":
     out = {**wc, **attempt(raw)}
 else:
-    probe = attempt({**raw, "time": {**raw.get("time", {}), "t_end": 0.001}})   # the auto dt and limit formulas
+    probe = attempt(raw, steps=0)                     # the auto dt and the structural estimate, no step run
     out = {**wc, **{k: v for k, v in probe.items() if k.startswith("limit_") or k in ("dt", "dt_binding")}}
-    out.update(largest_stable_dt(raw, probe["dt"], snakemake.params.iterations))
+    out.update(largest_stable_dt(raw, probe["dt"], snakemake.params.iterations, t_end=snakemake.params.t_end))
 logging.getLogger("solver").info("result: %s", out)
 with open(snakemake.output[0], "w") as fh:
     json.dump(out, fh, indent=1)

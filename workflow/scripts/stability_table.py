@@ -9,13 +9,16 @@ from analysis.figures import stability
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 cases = pd.DataFrame([json.load(open(f)) for f in snakemake.input.cases])
 bis = pd.DataFrame([json.load(open(f)) for f in snakemake.input.bisect])
-for df in (cases, bis):
-    for k in ("s", "Wo", "D"):
+mem = pd.DataFrame([json.load(open(f)) for f in snakemake.input.membrane])
+for df in (cases, bis, mem):
+    for k in ("s", "Wo", "D", "sp", "n"):
         if k in df:
             df[k] = df[k].astype(float)
-    df.rename(columns={"s": "stiffness"}, inplace=True)
-bis["auto_over_largest_stable"] = bis["dt"] / bis["largest_stable_dt"]
-bis["formula_over_largest_stable"] = bis["limit_combined"] / bis["largest_stable_dt"]
+    df.rename(columns={"s": "stiffness", "sp": "spacing", "n": "N"}, inplace=True)
+for df in (bis, mem):
+    df["auto_over_largest_stable"] = df["dt"] / df["largest_stable_dt"]
+    df["estimate_over_largest_stable"] = df["limit_combined"] / df["largest_stable_dt"]
 cases.sort_values(["stiffness", "Wo", "D"]).to_csv(snakemake.output[0], index=False)
-bis.sort_values(["stiffness", "Wo"]).to_csv(snakemake.output[1], index=False)
-stability.plot(bis, snakemake.output[2:4])
+bis.sort_values(["stiffness", "Wo", "spacing"]).to_csv(snakemake.output[1], index=False)
+mem.sort_values(["N", "layout"]).to_csv(snakemake.output[2], index=False)
+stability.plot(bis[bis.spacing == 0.5], snakemake.output[3:5])
