@@ -181,3 +181,28 @@ def test_output_names_checked_without_sampling():
     assert any("'a'" in m and "recorder 'time'" in m and "recorder 'other_time'" in m for m in errs), errs
     assert any("'s'" in m and "a scene coordinate" in m for m in errs), errs
     assert any("dimension 'q'" in m for m in errs), errs
+
+
+def max_target_displacement(support, t_end=0.3):
+    """Largest |X − Y| / h of the rigid points over a short N = 64 run."""
+    from solver.run import prepare
+    from solver.simulation import Recorder
+    cfg = resolve({"scene": {"type": "racetrack", "rigid_support": support}, "grid": {"n": 64},
+                   "time": {"t_end": t_end}})
+    scene, sim = prepare(cfg)
+    tg = next(f for f in scene.model.forces if f.name == "targets")
+    worst = [0.0]
+
+    def sample(m):
+        worst[0] = max(worst[0], float(np.abs(m.X[tg.idx] - tg.Y).max() / m.grid.h))
+        return {}
+    sim.recorders.append(Recorder("time", 10, sample, {}))
+    sim.run()
+    return worst[0]
+
+
+def test_rigid_support_keeps_the_tethers_in_place():
+    """The walls' tension no longer pulls the tether targets: the rigid parts move less (measured at N = 64 over
+    0.3 beat: 0.045 h -> 0.026 h; at N = 128 over 3 beats 0.18 h -> 0.044 h)."""
+    pulled, held = max_target_displacement(False), max_target_displacement(True)
+    assert held < 0.7 * pulled and held < 0.05
