@@ -91,7 +91,7 @@ def verification(paths):
         df = pd.read_csv(conv)
         out += ["## Error against run time (`snakemake convergence`)", "",
                 "![work precision](figures/work_precision.png)", "", "Rule `convergence_table`.", "",
-                md_table(df, ["case", "path", "level", "N", "dt", "wall_time_s", "mean_u_star",
+                md_table(df, ["case", "path", "level", "N", "dt", "threads", "wall_time_s", "seconds_per_beat", "mean_u_star",
                               "err_mean_vs_richardson", "rel_l2_ustar_vs_finest", "observed_order"]), ""]
         fhn = paths.get("convergence_fhn")
         if fhn and os.path.exists(fhn):

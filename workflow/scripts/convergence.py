@@ -20,7 +20,8 @@ df.to_csv(snakemake.output[0], index=False)
 fhn = fhn_table([100.0, 1.0], p.fhn_dx, p.fhn_dt)
 fhn.to_csv(snakemake.output[1], index=False)
 work_precision.plot(df, "err_mean_vs_richardson", "rel_l2_ustar_vs_finest", snakemake.output[2:4],
-                    "racetrack: mean U* error (Richardson) and U*(t) error (vs finest)")
+                    "racetrack: mean U* error (Richardson) and U*(t) error (vs finest)", x="seconds_per_beat",
+                    xlabel="wall seconds per beat (threads as in the table)")
 work_precision.plot(fhn, "err_vs_richardson", "err_vs_finest", snakemake.output[4:6],
                     "FHN cable: relative front-speed error")
 logging.info("convergence table:\n%s", df.to_string())
