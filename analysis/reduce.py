@@ -25,6 +25,9 @@ COLUMNS = {
     "seconds_per_step": ("s", "wall time per step without the first step (no compilation)"),
     "first_step_s": ("s", "wall time of the first step (numba compilation when the cache is cold)"),
     "dt": ("T", "time step"),
+    "cells_across_tube": ("1", "grid cells across the tube diameter d/h"),
+    "grid_reynolds_max": ("1", "largest grid Reynolds number max|u| h / nu of the run"),
+    "stokes_layer_cells": ("1", "Stokes layer thickness sqrt(2 nu / omega) in grid cells"),
     "k_m": ("M T-2", "muscle stiffness k_m used"),
 }
 PHASES = 100

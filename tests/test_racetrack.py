@@ -80,6 +80,10 @@ def test_short_coarse_run(run_cli):
               "scene_stiffness", "git_commit", "solver_version", "config", "mu", "k_m"):
         assert a in ds.attrs, a
     assert np.isclose(ds.attrs["mu"], mu_from_womersley(1.0, 0.1, 1.0, 1.0))
+    h, nu = 1.0 / BASE["grid"]["n"], ds.attrs["mu"]
+    assert np.isclose(ds.attrs["cells_across_tube"], 0.1 / h)
+    assert np.isclose(ds.attrs["grid_reynolds_max"], ds.cfl.values.max() * h**2 / (ds.attrs["dt"] * nu), rtol=0.05)
+    assert np.isclose(ds.attrs["stokes_layer_cells"], np.sqrt(nu / np.pi) / h)      # √(2ν/ω), ω = 2π
 
 
 def _cfg_file(tmp_path, raw):

@@ -77,6 +77,15 @@ def muscle_k(sc, mu, rho):
     return m["k_ref"] * max(1.0, mu / mu_ref) ** m["viscous_exponent"]
 
 
+def resolution(sim, d, nu, frequency):
+    """How well the run resolves its flow: cells across the tube d/h, the largest grid Reynolds number
+    max|u|·h/ν (max|u| from the largest CFL number of the run) and the Stokes layer √(2ν/ω) in cells."""
+    h = sim.model.grid.h
+    max_u = sim.max_cfl * h / sim.dt
+    return {"cells_across_tube": d / h, "max_velocity": max_u, "grid_reynolds_max": max_u * h / nu,
+            "stokes_layer_cells": math.sqrt(2 * nu / (2 * math.pi * frequency)) / h}
+
+
 def check(cfg):
     sc, L = cfg["scene"], cfg["grid"]["length"]
     errs = check_fhn(sc["fhn"])
@@ -192,6 +201,7 @@ def build(cfg):
                     "max_occlusion": float(np.max(rec.data["occlusion"])) if rec.data["occlusion"] else 0.0,
                     "area_drift": float(rec.data["area_change"][-1]) if rec.data["area_change"] else 0.0,
                     "u_star_definition": "U/(d f), positive in the direction of the activation wave"})
+        out.update(resolution(sim, d, mu / rho, sc["frequency"]))
         return out
     return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec], coords, [stop],
                  u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)
