@@ -210,3 +210,20 @@ def test_rigid_support_keeps_the_tethers_in_place():
     0.3 beat: 0.045 h -> 0.026 h; at N = 128 over 3 beats 0.18 h -> 0.044 h)."""
     pulled, held = max_target_displacement(False), max_target_displacement(True)
     assert held < 0.7 * pulled and held < 0.05
+
+
+def test_fhn_state_periodicity_is_recorded():
+    """At D = 0.1 pulses outlive a beat and pile up on the cable (2, 2, 4, 4 at the starts of beats 1-4), so the
+    FHN state does not repeat even when U* does; the run records both."""
+    from solver.run import dataset, prepare
+    from solver.scenes.racetrack_stats import active_pulses
+    assert active_pulses([0, 0.5, 0.5, 0, 0.4, 0, 0, 0.9]) == 3 and active_pulses([0.5, 0, 0]) == 1
+    cfg = resolve({"scene": {"type": "racetrack", "D": 0.1, "beats": {"min": 4}}, "grid": {"n": 64},
+                   "time": {"t_end": 4.0}, "output": {"every": 50}})
+    scene, sim = prepare(cfg)
+    sim.run()
+    ds = dataset(scene, sim, cfg)
+    pulses = ds.active_pulses.values
+    assert np.allclose(ds.beat_time.values, [0, 1, 2, 3, 4]) and pulses[0] == 0 and pulses[-1] > pulses[1] >= 1
+    assert ds.attrs["fhn_periodic"] == 0 and ds.attrs["fhn_state_change"] > 0.1
+    assert ds.v_cable.dims == ("beat_time", "cable_node") and ds.v_cable.attrs["units"]

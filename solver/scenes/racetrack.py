@@ -16,7 +16,7 @@ from ..simulation import Recorder
 from ..structure import Structure
 from .fhn_cable import check_fhn, fhn_schema, make_cable
 from .racetrack_geometry import Geometry, polygon_area
-from .racetrack_stats import beat_means, periodic_stop
+from .racetrack_stats import BeatRecorder, active_pulses, beat_means, fhn_repeats, periodic_stop
 
 SCHEMA = {
     "D": Spec("number", 100.0, "FHN diffusivity D (sweep axis)", lo=0, lo_open=True, hi=1e4),
@@ -59,6 +59,8 @@ SCHEMA = {
         "transient": Spec("integer", 1, "beats always excluded from the means", lo=0),
         "spike": Spec("number", 0.1, "leading fraction of each beat excluded by the *_no_spike means", lo=0,
                       hi=0.9),
+        "fhn_tol": Spec("number", 0.01, "the FHN state repeats when max |Δv|, |Δw| on the cable between the starts of "
+                        "the last two beats is below this (recorded as fhn_periodic; the stop rule looks at U*)", lo=0),
     },
     "v_every": Spec("integer", 100, "steps between stored FHN potentials at the muscle stations", lo=1),
 }
@@ -188,8 +190,14 @@ def build(cfg):
     rec = Recorder("time", every, sample, meta)
     vrec = Recorder("cable_time", sc["v_every"], lambda m: {"v": driver.station_v()},
                     {"v": (("station",), "1", "FHN potential at the muscle stations")})
+    brec = BeatRecorder(model, period, lambda m: {"v_cable": cable.v, "w_cable": cable.w,
+                                                  "active_pulses": active_pulses(cable.v)},
+                        {"v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
+                         "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
+                         "active_pulses": ((), "1", "separate regions with v > 0.3 on the cable at the start of the beat")})
     coords = {"station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
-                                                                     "section from its pacemaker end"})}
+                                                                     "section from its pacemaker end"}),
+              "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"})}
     def stop(sim):
         return periodic_stop(sim, rec, sc["beats"], period)
 
@@ -202,6 +210,9 @@ def build(cfg):
                     "area_drift": float(rec.data["area_change"][-1]) if rec.data["area_change"] else 0.0,
                     "u_star_definition": "U/(d f), positive in the direction of the activation wave"})
         out.update(resolution(sim, d, mu / rho, sc["frequency"]))
+        change, repeats = fhn_repeats(brec, sc["beats"]["fhn_tol"])
+        out.update({"fhn_state_change": change, "fhn_periodic": repeats,
+                    "active_pulses_last": int(brec.data["active_pulses"][-1]) if brec.data["active_pulses"] else 0})
         return out
-    return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec], coords, [stop],
+    return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec, brec], coords, [stop],
                  u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)

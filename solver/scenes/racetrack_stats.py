@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+from ..simulation import Recorder
+
 
 def per_beat(rec, period, n_beats, key="u_star", exclude_phase=0.0):
     """Mean of `key` over each complete beat k (samples with t in (k T, (k+1) T]); NaN for empty beats."""
@@ -65,3 +67,36 @@ def beat_means(rec, beats, period, t_end):
             "last_beat_change": float(change) if math.isfinite(change) else -1.0,
             "periodic_tolerance_met": int(change < beats["tol"]),
             "means_include_stimulus_spike": 1, "spike_fraction_excluded_by_no_spike": beats["spike"]}
+
+
+class BeatRecorder(Recorder):
+    """Samples at the start of every beat: `every` = steps per beat, read from the model's dt once it is set."""
+
+    def __init__(self, model, period, sample, meta, dim="beat_time"):
+        super().__init__(dim, 1, sample, meta)
+        self._model, self._period = model, period
+
+    @property
+    def every(self):
+        dt = self._model.dt
+        return max(1, int(round(self._period / dt))) if dt else 1
+
+    @every.setter
+    def every(self, value):
+        pass
+
+
+def active_pulses(v, threshold=0.3):
+    """Number of separate regions of the cable with v > threshold."""
+    on = np.asarray(v) > threshold
+    return int(on[0]) + int(np.count_nonzero(on[1:] & ~on[:-1]))
+
+
+def fhn_repeats(rec, tol):
+    """(max |Δv|, |Δw| between the last two beat starts, 1 if below tol) from a BeatRecorder; (-1, 0) if fewer
+    than two beat starts were recorded."""
+    if len(rec.t) < 3:                          # t = 0 and at least two completed beats
+        return -1.0, 0
+    v, w = np.asarray(rec.data["v_cable"]), np.asarray(rec.data["w_cable"])
+    change = float(max(np.abs(v[-1] - v[-2]).max(), np.abs(w[-1] - w[-2]).max()))
+    return change, int(change < tol)
