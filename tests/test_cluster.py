@@ -1,7 +1,7 @@
 """The SLURM profile on a real single-node SLURM (workflow/profiles/slurm/test-local-cluster.sh).
 
 Opt-in: it installs/starts slurmctld, slurmd and munged (as root) and runs the smoke study three times (local,
-through SLURM, and a scancel fault check with a rerun), about 10 minutes on 2 cores, so it is kept out of the normal
+through SLURM, and a scancel fault check with a rerun), 5.7 minutes measured on 2 cores, so it is kept out of the normal
 test run.  Run it with
 
     HEARTPUMP_CLUSTER_TEST=1 pytest -m cluster tests/test_cluster.py -s
