@@ -10,8 +10,10 @@ default-resources:
   slurm_partition: "standard"
   runtime: 60
   mem_mb: 2000
-  cpus_per_task: 1
 # bundle many short sweep runs into one allocation
+# (a group job asks for all its members at once, e.g. simulate=4 -> 4 CPUs, 8000 MB; on nodes with fewer CPUs pass
+#  --cores N so Snakemake runs the group in layers of N: the job otherwise stays PENDING, Reason=PartitionConfig)
+# no cpus_per_task default: it would override each rule's threads (the local-cluster test checks this)
 group-components:
   - "simulate=4"
   - "stability=20"
