@@ -137,12 +137,53 @@ def muscle_stiffness(v, k_m, out=None):
     return vp
 
 
+def stretch_weights(station_s, cable):
+    """Conservative cable -> muscle transfer (CSR arrays ptr, idx, w): station k represents the stretch between
+    the midpoints to its neighbours; w = |stretch ∩ cell| / |stretch| over the cable's cells (none outside the
+    cable, where v = 0), so Σ_k |stretch_k|·a_k = ∫ max(v, 0)⁴ ds over the stretches, whatever the spacings."""
+    s = np.asarray(station_s, float)
+    mid = 0.5 * (s[1:] + s[:-1])
+    lo = np.concatenate([[2 * s[0] - mid[0]], mid])
+    hi = np.concatenate([mid, [2 * s[-1] - mid[-1]]])
+    ptr, idx, w = [0], [], []
+    for a, b in zip(lo, hi):
+        for j in range(max(0, int(a // cable.dx)), min(cable.n, int(b // cable.dx) + 1)):
+            overlap = min(b, (j + 1) * cable.dx) - max(a, j * cable.dx)
+            if overlap > 0:
+                idx.append(j)
+                w.append(overlap / (b - a))
+        ptr.append(len(idx))
+    return np.array(ptr, np.int64), np.array(idx, np.int64), np.array(w, float)
+
+
+@njit(cache=True, fastmath=True)
+def averaged_stiffness(v, ptr, idx, w, k_m, out):
+    """out[k] = k_m · Σ w max(v, 0)⁴ over station k's stretch of cable."""
+    for k in range(out.shape[0]):
+        acc = 0.0
+        for p in range(ptr[k], ptr[k + 1]):
+            x = v[idx[p]]
+            if x > 0.0:
+                x2 = x * x
+                acc += w[p] * x2 * x2
+        out[k] = k_m * acc
+
+
+ACTIVATIONS = ("point", "average")
+
+
 class MuscleDriver:
     """Driver (called by IBModel before the forces each step): one cable step per fluid step with
-    dt_f = dt·F/T, v interpolated (linearly) to the muscle stations, springs.stiffness = k_m·max(v,0)⁴."""
+    dt_f = dt·F/T, then springs.stiffness = k_m·a with a = max(v,0)⁴ of v interpolated (linearly) to the muscle
+    stations (`activation='point'`) or the cable average of max(v,0)⁴ over each station's stretch ('average',
+    converges with the grid). `impulse` accumulates Σ_k k_e,k·Δt (the muscle impulse)."""
 
-    def __init__(self, cable, springs, station_s, k_m, period):
+    def __init__(self, cable, springs, station_s, k_m, period, activation="point"):
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"muscle activation {activation!r}: choose one of {ACTIVATIONS}")
         self.cable, self.springs, self.k_m, self.period = cable, springs, float(k_m), float(period)
+        self.activation, self.impulse = activation, 0.0
+        self._csr = stretch_weights(station_s, cable)
         s = np.clip(np.asarray(station_s, float), cable.s[0], cable.s[-1])
         self.inside = (np.asarray(station_s) >= 0) & (np.asarray(station_s) <= cable.length)
         j = np.clip(np.searchsorted(cable.s, s) - 1, 0, cable.n - 2)
@@ -163,10 +204,15 @@ class MuscleDriver:
 
     def __call__(self, model, t, dt):
         self.cable.step()
-        muscle_stiffness(self.station_v(), self.k_m, out=self.springs.stiffness)
+        if self.activation == "average":
+            averaged_stiffness(self.cable.v, *self._csr, self.k_m, self.springs.stiffness)
+        else:
+            muscle_stiffness(self.station_v(), self.k_m, out=self.springs.stiffness)
+        self.impulse += float(self.springs.stiffness.sum()) * dt
 
     def state(self):
-        return self.cable.state()
+        return {**self.cable.state(), "impulse": np.array(self.impulse)}
 
     def load_state(self, s):
         self.cable.load_state(s)
+        self.impulse = float(s.get("impulse", 0.0))

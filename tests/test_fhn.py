@@ -3,6 +3,7 @@ implicit-diffusion stability, muscle coupling."""
 import math
 
 import numpy as np
+import pytest
 
 from solver.config import resolve
 from solver.fhn import Cable, FHNParams, muscle_stiffness
@@ -120,3 +121,34 @@ def test_muscle_driver_wiring():
     assert np.any(muscles.stiffness > 0) and np.any(v_before < 0)
     assert abs(driver.k_m - 1000.0 * (cfg["scene"]["flexible_length"] / len(muscles.a + 1))) < 0.1 * driver.k_m
     assert abs(cable.dt - sim.dt * cable.beat) < 1e-12                 # dt_f = dt·F/T with T = 1
+
+
+def beat_impulse(n, D, activation, steps=2000):
+    """Muscle impulse Σ_k k_e,k Δt over the first beat of the racetrack's cable and stations at grid N."""
+    from solver.config import resolve
+    from solver.fhn import MuscleDriver
+    from solver.forces import Springs
+    from solver.scenes.fhn_cable import make_cable
+    from solver.scenes.racetrack import build_structure
+    cfg = resolve({"scene": {"type": "racetrack", "D": D}, "grid": {"n": n}})
+    f = cfg["scene"]["fhn"]
+    geo, st, _ = build_structure(cfg)
+    muscles = Springs(st.groups["flexible_inner"], st.groups["flexible_outer"], 0.0, 0.025)
+    driver = MuscleDriver(make_cable(D, f, 0.025), muscles, (geo.stations - f["excitable"][0]) * f["length"],
+                          5000.0 * geo.ds_flex, 1.0, activation)
+    driver.set_dt(1.0 / steps)
+    for _ in range(steps):
+        driver(None, 0.0, 1.0 / steps)
+    return driver.impulse
+
+
+@pytest.mark.parametrize("D", [0.1, 1.0, 100.0])
+def test_averaged_activation_gives_a_grid_independent_muscle_impulse(D):
+    """The cable average of max(v,0)⁴ over each station's stretch is a conservative transfer: the muscle
+    impulse of a beat is the same at N = 64, 128, 256 (< 2 %; measured 0.00 %), where point sampling of v at
+    the stations changes it by 8.7 %, 4.3 %, 0.7 % at D = 0.1, 1, 100."""
+    avg = [beat_impulse(n, D, "average") for n in (64, 128, 256)]
+    assert max(avg) - min(avg) < 0.02 * avg[-1]
+    if D == 0.1:
+        point = [beat_impulse(n, D, "point") for n in (64, 128, 256)]
+        assert max(point) - min(point) > 0.04 * point[-1]       # what the averaging fixes

@@ -227,3 +227,5 @@ def test_fhn_state_periodicity_is_recorded():
     assert np.allclose(ds.beat_time.values, [0, 1, 2, 3, 4]) and pulses[0] == 0 and pulses[-1] > pulses[1] >= 1
     assert ds.attrs["fhn_periodic"] == 0 and ds.attrs["fhn_state_change"] > 0.1
     assert ds.v_cable.dims == ("beat_time", "cable_node") and ds.v_cable.attrs["units"]
+    impulse = np.diff(ds.muscle_impulse.values)
+    assert np.all(impulse > 0) and np.isclose(ds.attrs["muscle_impulse_last_beat"], impulse[-1])

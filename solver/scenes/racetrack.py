@@ -49,6 +49,9 @@ SCHEMA = {
         "womersley_ref": Spec("number", 1.0, "Wo at which auto k_m equals k_ref", lo=0, lo_open=True),
         "viscous_exponent": Spec("number", 0.34, "α of the auto rule k_m = k_ref·max(1, μ/μ_ref)^α (fitted: equal occlusion at Wo = 0.1, 0.3, 1)", lo=0, hi=2),
         "rest_length": Spec("number", 0.25, "muscle rest length as a fraction of d", lo=0, hi=1),
+        "activation": Spec("string", "point", "a in k_e = k_m·a: max(v,0)⁴ of v sampled at the station (point) or the "
+                           "cable average of max(v,0)⁴ over the station's stretch (average: converges with N)",
+                           choices=["point", "average"]),
     },
     "fhn": fhn_schema(),
     "beats": {
@@ -161,7 +164,7 @@ def build(cfg):
     f = sc["fhn"]
     cable = make_cable(sc["D"], f, 0.025)
     station_s = (geo.stations - f["excitable"][0]) * f["length"]
-    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period)
+    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period, sc["muscle"]["activation"])
     forces.append(muscles)
     model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver])
     kid, h = model.kid, grid.h
@@ -191,10 +194,12 @@ def build(cfg):
     vrec = Recorder("cable_time", sc["v_every"], lambda m: {"v": driver.station_v()},
                     {"v": (("station",), "1", "FHN potential at the muscle stations")})
     brec = BeatRecorder(model, period, lambda m: {"v_cable": cable.v, "w_cable": cable.w,
-                                                  "active_pulses": active_pulses(cable.v)},
+                                                  "active_pulses": active_pulses(cable.v),
+                                                  "muscle_impulse": driver.impulse},
                         {"v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
                          "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
-                         "active_pulses": ((), "1", "separate regions with v > 0.3 on the cable at the start of the beat")})
+                         "active_pulses": ((), "1", "separate regions with v > 0.3 on the cable at the start of the beat"),
+                         "muscle_impulse": ((), "M T-1", "muscle impulse Σ k_e Δt accumulated up to the start of the beat")})
     coords = {"station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
                                                                      "section from its pacemaker end"}),
               "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"})}
@@ -212,7 +217,9 @@ def build(cfg):
         out.update(resolution(sim, d, mu / rho, sc["frequency"]))
         change, repeats = fhn_repeats(brec, sc["beats"]["fhn_tol"])
         out.update({"fhn_state_change": change, "fhn_periodic": repeats,
-                    "active_pulses_last": int(brec.data["active_pulses"][-1]) if brec.data["active_pulses"] else 0})
+                    "active_pulses_last": int(brec.data["active_pulses"][-1]) if brec.data["active_pulses"] else 0,
+                    "muscle_impulse_last_beat": float(np.diff(brec.data["muscle_impulse"])[-1])
+                    if len(brec.data["muscle_impulse"]) > 1 else -1.0})
         return out
     return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec, brec], coords, [stop],
                  u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)
