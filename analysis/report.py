@@ -26,6 +26,7 @@ def _rule(name):
 
 
 def md_table(df, cols, fmt="{:.4g}"):
+    cols = [c for c in cols if c in df]             # tables of older runs lack the newer columns
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for _, r in df[cols].iterrows():
         lines.append("| " + " | ".join(fmt.format(v) if isinstance(v, (float, np.floating)) else str(v)
@@ -147,7 +148,10 @@ def write(table_csv, figure_names, out_path, verification_paths=None):
     lines += ["## Table (`results/tables/mean_velocity.csv`, rule `reduce`)", "",
               md_table(df, ["D", "Wo", "stiffness", "N", "mean_u_star", "std_u_star", "peak_forward_u_star",
                             "peak_backward_u_star", "net_volume_per_beat", "beats_used", "periodic_tolerance_met",
-                            "max_occlusion", "area_drift", "wall_time_s"]), ""]
+                            "fhn_periodic", "active_pulses_last", "max_occlusion", "area_drift", "cells_across_tube",
+                            "grid_reynolds_max", "stokes_layer_cells", "wall_time_s"]), "",
+              "`periodic_tolerance_met`: the beat-averaged U* repeated; `fhn_periodic`: the FHN cable state repeated "
+              "between the last two beat starts; `grid_reynolds_max` = max|u|·h/ν.", ""]
     lines += verification(verification_paths or {})
     tmp = out_path + ".tmp"
     with open(tmp, "w") as fh:
