@@ -23,7 +23,7 @@ from .forces import ForceSet
 
 
 class LinearisedIB:
-    """K and M(Δt) of a model as operators on Lagrangian vectors (nb×2), using the model's own FFT plans
+    """K and M = J P S/ρ of a model as operators on Lagrangian vectors (nb×2), using the model's own FFT plans
     and buffers (call before the first step: u_half and the FFT scratch are overwritten)."""
 
     def __init__(self, model, eps=1e-7):
