@@ -33,10 +33,14 @@ class LinearisedIB:
         self.f = g.real_array(2)
         self.zero = g.spectral_array(2)
         self.F1, self.F2 = np.zeros_like(self.X0), np.zeros_like(self.X0)
+        self._sets = {}
 
     def forces(self, X, models, out):
+        key = tuple(id(f) for f in models)
+        if key not in self._sets:
+            self._sets[key] = ForceSet(models, len(X))
         out[...] = 0.0
-        ForceSet(models, len(X)).add(X, self.m.t, out)
+        self._sets[key].add(X, self.m.t, out)
 
     def stiffness(self, V, models, out):
         """out = K V by central differences of the force (−dF/dX)."""
