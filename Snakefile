@@ -4,8 +4,9 @@ configfile: "config/config.yaml"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
-include: "workflow/rules/reduce.smk"
 include: "workflow/rules/verify.smk"
+include: "workflow/rules/reduce.smk"
+include: "workflow/rules/electro.smk"
 include: "workflow/rules/figures.smk"
 
 

@@ -14,8 +14,9 @@ PHASES = 400
 
 
 def last_beat(path):
-    """(mean U* over the last beat, U* on a phase grid over the last beat, wall time without compilation, N,
-    dt, wall seconds per beat, threads)."""
+    """(the run's mean U* (its averaging window: the last beat, or batch means for statistics cases) and 95 %
+    half-width, U* on a phase grid over the last beat, wall time without compilation, N, dt, wall seconds per
+    beat, threads)."""
     with xr.open_dataset(path) as ds:
         n = int(ds.attrs["beats_used"])
         t, u = ds.time.values, ds.u_star.values
@@ -25,8 +26,9 @@ def last_beat(path):
         cfg = json.loads(ds.attrs["config"])
         wall = float(ds.attrs["seconds_per_step"]) * int(ds.attrs["steps"])
         per_beat = float(ds.attrs["seconds_per_step"]) * round(1.0 / (float(ds.attrs["dt"]) * cfg["scene"]["frequency"]))
-        return (float(u[sel].mean()), wave, wall, cfg["grid"]["n"], float(ds.attrs["dt"]), per_beat,
-                int(cfg["grid"].get("threads", 1)))
+        mean = float(ds.attrs.get("mean_u_star", u[sel].mean()))
+        return ((mean, float(ds.attrs.get("ci95_u_star", np.nan))), wave, wall, cfg["grid"]["n"],
+                float(ds.attrs["dt"]), per_beat, int(cfg["grid"].get("threads", 1)))
 
 
 def richardson(values, ratio=2.0):
@@ -44,9 +46,10 @@ def table(entries):
     """entries: dicts with case, path ('N' or 'dt'), level, file. Returns the work-precision table."""
     rows = []
     for e in entries:
-        m, wave, wall, n, dt, per_beat, threads = last_beat(e["file"])
+        (m, ci), wave, wall, n, dt, per_beat, threads = last_beat(e["file"])
         rows.append({**{k: v for k, v in e.items() if k != "file"}, "N": n, "dt": dt, "wall_time_s": wall,
-                     "seconds_per_beat": per_beat, "threads": threads, "mean_u_star": m, "_wave": wave})
+                     "seconds_per_beat": per_beat, "threads": threads, "mean_u_star": m, "ci95_u_star": ci,
+                     "_wave": wave})
     df = pd.DataFrame(rows)
     out = []
     for (case, path), g in df.groupby(["case", "path"], sort=False):
@@ -58,7 +61,7 @@ def table(entries):
             l2 = np.linalg.norm(r["_wave"] - fine["_wave"]) / max(np.linalg.norm(fine["_wave"]), 1e-30)
             out.append({"case": case, "path": path, "level": r["level"], "N": r["N"], "dt": r["dt"],
                         "wall_time_s": r["wall_time_s"], "seconds_per_beat": r["seconds_per_beat"],
-                        "threads": r["threads"], "mean_u_star": r["mean_u_star"],
+                        "threads": r["threads"], "mean_u_star": r["mean_u_star"], "ci95_u_star": r["ci95_u_star"],
                         "err_mean_vs_finest": abs(r["mean_u_star"] - fine["mean_u_star"]),
                         "err_mean_vs_richardson": abs(r["mean_u_star"] - ext),
                         "rel_l2_ustar_vs_finest": l2, "observed_order": p, "richardson_mean": ext})

@@ -13,14 +13,42 @@ def fmt(x):
     return str(float(x))
 
 
-def sweep_table(sweeps):
-    """Union of the products of every sweep, float columns, one row per unique point, sorted."""
+REPLICATE = "replicate"
+
+
+def sweep_table(sweeps, variants=False):
+    """Union of the products of every sweep, float columns, one row per unique point, sorted. A sweep with a
+    `set` of solver keys is a variant named after the sweep; variants=False keeps the plain (base) sweeps."""
     rows = set()
-    for spec in sweeps.values():
+    for name, spec in sweeps.items():
+        variant = name if spec.get("set") else "base"
+        if (variant != "base") != variants:
+            continue
         for D, Wo, s in itertools.product(spec["D"], spec["Wo"], spec["stiffness"]):
-            rows.add((float(D), float(Wo), float(s)))
-    df = pd.DataFrame(sorted(rows), columns=list(AXES)).astype(float)
-    return df.reset_index(drop=True)
+            rows.add(((variant,) if variants else ()) + (float(D), float(Wo), float(s)))
+    cols = (["variant"] if variants else []) + list(AXES)
+    df = pd.DataFrame(sorted(rows), columns=cols)
+    return df.astype({a: float for a in AXES}).reset_index(drop=True)
+
+
+def variant_table(config):
+    """Variant points: the sweeps with `set`, plus a perturbed second realisation (variant `replicate`) of
+    every base point with Wo >= statistics.replicate_from_wo."""
+    v = sweep_table(config["sweeps"], variants=True)
+    st = config.get("statistics", {})
+    base = sweep_table(config["sweeps"])
+    rep = base[base.Wo >= st.get("replicate_from_wo", 10.0)].assign(variant=REPLICATE)
+    return pd.concat([v, rep[v.columns]], ignore_index=True)
+
+
+def variant_set(config, variant):
+    """Dotted solver keys a variant sets on top of its point's config."""
+    if variant == "base":
+        return {}
+    if variant == REPLICATE:
+        p = config.get("statistics", {}).get("perturbation", {})
+        return {"scene.perturbation.amplitude": p.get("amplitude", 0.1), "scene.perturbation.seed": p.get("seed", 1)}
+    return dict(config["sweeps"][variant]["set"])
 
 
 def deep_merge(a, b):
@@ -38,8 +66,9 @@ def set_dotted(raw, dotted, value):
     node[keys[-1]] = value
 
 
-def run_config(config, D, Wo, stiffness, extra=None):
-    """Raw solver config of one sweep point: base + axes + matching overrides (+ extra dotted keys)."""
+def run_config(config, D, Wo, stiffness, extra=None, variant="base"):
+    """Raw solver config of one sweep point: base + axes + matching overrides + the variant's keys (+ extra
+    dotted keys)."""
     raw = copy.deepcopy(config["base"])
     raw.setdefault("scene", {})
     raw["scene"].update({"type": "racetrack", "D": float(D), "womersley": float(Wo), "stiffness": float(stiffness)})
@@ -48,7 +77,7 @@ def run_config(config, D, Wo, stiffness, extra=None):
         if all(float(point[k]) == float(v) for k, v in ov["match"].items()):
             for k, v in ov["set"].items():
                 set_dotted(raw, k, v)
-    for k, v in (extra or {}).items():
+    for k, v in {**variant_set(config, variant), **(extra or {})}.items():
         set_dotted(raw, k, v)
     return raw
 
@@ -57,11 +86,12 @@ def check_base(config):
     """Resolve every sweep point once with the solver's validator: a bad key fails before any job runs."""
     from solver.config import ConfigError, resolve
     bad = []
-    for r in sweep_table(config["sweeps"]).itertuples():
+    points = pd.concat([sweep_table(config["sweeps"]).assign(variant="base"), variant_table(config)])
+    for r in points.itertuples():
         try:
-            resolve(run_config(config, r.D, r.Wo, r.stiffness))
+            resolve(run_config(config, r.D, r.Wo, r.stiffness, variant=r.variant))
         except ConfigError as e:
-            bad.append(f"point D={r.D}, Wo={r.Wo}, stiffness={r.stiffness}: " + "; ".join(e.errors))
+            bad.append(f"point D={r.D}, Wo={r.Wo}, stiffness={r.stiffness} ({r.variant}): " + "; ".join(e.errors))
     for ov in config.get("overrides", []):
         unknown = set(ov["match"]) - set(AXES)
         if unknown:

@@ -8,8 +8,15 @@ import xarray as xr
 
 from solver.output import write_atomic
 
+from . import errors
+from .waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
+
+PHASES = 100
+HARMONIC = 5
 COLUMNS = {
-    "mean_u_star": ("1", "mean U* over the final beats (stimulus spike included)"),
+    "mean_u_star": ("1", "mean U* over the averaging window (stimulus spike included)"),
+    "ci95_u_star": ("1", "95 % statistical half-width of mean_u_star (batch means, or the periodicity residual)"),
+    "beats_in_mean": ("1", "beats in the averaging window"),
     "std_u_star": ("1", "standard deviation of U*(t) over the final beats"),
     "peak_forward_u_star": ("1", "peak forward U* over the final beats"),
     "peak_backward_u_star": ("1", "peak backward U* over the final beats"),
@@ -31,48 +38,83 @@ COLUMNS = {
     "active_pulses_last": ("1", "regions with v > 0.3 on the cable at the start of the last beat"),
     "grid_reynolds_max": ("1", "largest grid Reynolds number max|u| h / nu of the run"),
     "stokes_layer_cells": ("1", "Stokes layer thickness sqrt(2 nu / omega) in grid cells"),
-    "k_m": ("M T-2", "muscle stiffness k_m used"),
+    "k_m": ("M L-1 T-2", "muscle stiffness k_m used (per unit wall length)"),
+    "muscle_impulse_last_beat": ("M T-1", "muscle impulse of the last beat"),
+    "peak_v_pacemaker": ("1", "peak activation potential (k_e/k_m)^1/4 of the pacemaker-region muscles"),
+    "peak_v_wave": ("1", "peak activation potential (k_e/k_m)^1/4 of the other muscles (propagated wave)"),
+    "max_occlusion_pacemaker": ("1", "largest occlusion at the pacemaker-region stations, last beat"),
+    "max_occlusion_wave": ("1", "largest occlusion at the other stations, last beat"),
+    "impulse_share_pacemaker": ("1", "pacemaker-region share of the last beat's muscle impulse"),
+    "occlusion_share_pacemaker": ("1", "pacemaker-region share of the last beat's occlusion integral"),
 }
-PHASES = 100
+DERIVED = {
+    "hf_power_fraction": ("1", f"share of the U* fluctuation power above harmonic {HARMONIC} of the beat"),
+    "forward_peaks": ("1", "peaks of forward flow (U* > 0) in the phase-averaged beat (prominence >= 10 % of range)"),
+    "backward_peaks": ("1", "peaks of backflow (U* < 0) in the phase-averaged beat (prominence >= 10 % of range)"),
+    "backflow_fraction": ("1", "∫ max(-U*, 0) dt / ∫ |U*| dt over the averaging window"),
+    "replicate_mean_u_star": ("1", "mean U* of the second realisation (NaN: none)"),
+    "replicate_ci95_u_star": ("1", "95 % half-width of the second realisation's mean"),
+    "resolution_error": ("1", "resolution error of mean U* from the convergence case named in resolution_case"),
+    "error_u_star": ("1", "total error of mean U*: resolution_error + ci95_u_star (NaN: unknown)"),
+    "reproducible": ("1", "1: the two realisations' 95 % intervals overlap, 0: they do not, -1: one realisation"),
+}
 
 
 def run_row(path):
+    """One run's table row (attributes + waveform measures over its averaging window) and its phase-averaged
+    beat on PHASES points."""
     with xr.open_dataset(path) as ds:
         a = ds.attrs
         cfg = json.loads(a["config"])
-        row = {"D": cfg["scene"]["D"], "Wo": cfg["scene"]["womersley"], "stiffness": cfg["scene"]["stiffness"],
-               "N": cfg["grid"]["n"], "run": os.path.basename(path)}
-        row.update({k: float(a[k]) for k in COLUMNS})
-        row["stop_reason"] = a["stop_reason"]
+        variant = os.path.basename(os.path.dirname(path))
+        row = {"variant": "base" if variant == "runs" else variant, "D": cfg["scene"]["D"],
+               "Wo": cfg["scene"]["womersley"], "stiffness": cfg["scene"]["stiffness"], "N": cfg["grid"]["n"],
+               "run": os.path.relpath(path, os.path.dirname(os.path.dirname(path)) if variant != "runs"
+                                      else os.path.dirname(path))}
+        row.update({k: float(a[k]) if k in a else np.nan for k in COLUMNS})
+        row["stop_reason"], row["stat_method"] = a["stop_reason"], a.get("stat_method", "")
         t, u = ds.time.values, ds.u_star.values
-        n = int(a["beats_used"])
-        last = (t > n - 1) & (t <= n) if n >= 1 else t >= 0
-        phase = np.linspace(0, 1, PHASES, endpoint=False) + 0.5 / PHASES
-        wave = np.interp(phase, (t[last] - (n - 1 if n >= 1 else 0)), u[last]) if last.sum() > 1 else \
-            np.full(PHASES, np.nan)
+        n, first = int(a["beats_used"]), int(a.get("mean_first_beat", max(int(a["beats_used"]) - 1, 0)))
+        sel = (t > first + 1e-12) & (t <= n + 1e-12) if n >= 1 else t > 0
+        wave = phase_average(t[sel], u[sel], PHASES) if sel.sum() > 1 else np.full(PHASES, np.nan)
+        row.update({"hf_power_fraction": hf_power_fraction(u[sel], t[sel], HARMONIC),
+                    "forward_peaks": count_peaks(wave), "backward_peaks": count_peaks(-wave),
+                    "backflow_fraction": backflow_fraction(u[sel])})
     return row, wave
 
 
-def reduce(runs, csv_path, nc_path):
+def reduce(runs, csv_path, nc_path, convergence=None, n_default=128):
+    """Rows of every run (base and variants), the replicates folded into their base rows, errors attached;
+    the CSV has every row, the combined NetCDF the base rows on D × Wo × stiffness."""
     rows, waves = zip(*[run_row(p) for p in runs])
-    df = pd.DataFrame(rows).sort_values(["D", "Wo", "stiffness"]).reset_index(drop=True)
+    df = pd.DataFrame(rows)
+    wave_of = dict(zip(df.run, waves))
+    rep = df[df.variant == "replicate"].set_index(["D", "Wo", "stiffness"])
+    df = df[df.variant != "replicate"].sort_values(["variant", "D", "Wo", "stiffness"]).reset_index(drop=True)
+    key = list(zip(df.D, df.Wo, df.stiffness))
+    base = df.variant == "base"
+    for col, src in (("replicate_mean_u_star", "mean_u_star"), ("replicate_ci95_u_star", "ci95_u_star")):
+        df[col] = [rep[src].get(k, np.nan) if b else np.nan for k, b in zip(key, base)]
+    conv = pd.read_csv(convergence) if convergence and os.path.exists(convergence) else None
+    df = errors.attach(df, conv, n_default)
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
     tmp = csv_path + ".tmp"
     df.to_csv(tmp, index=False)
     os.replace(tmp, csv_path)
-    order = {r["run"]: i for i, r in enumerate(rows)}
+    b = df[df.variant == "base"]
+    cols = {**COLUMNS, **DERIVED}
     ds = xr.Dataset(
-        {k: ("run", df[k].values, {"units": u, "long_name": ln}) for k, (u, ln) in COLUMNS.items()},
-        coords={"D": ("run", df.D.values), "Wo": ("run", df.Wo.values), "stiffness": ("run", df.stiffness.values)})
-    ds["u_star_last_beat"] = (("run", "phase"), np.array([waves[order[r]] for r in df.run]),
-                              {"units": "1", "long_name": "U* over the final beat against beat phase"})
+        {k: ("run", b[k].values.astype(float), {"units": u, "long_name": ln}) for k, (u, ln) in cols.items()},
+        coords={"D": ("run", b.D.values), "Wo": ("run", b.Wo.values), "stiffness": ("run", b.stiffness.values)})
+    ds["u_star_last_beat"] = (("run", "phase"), np.array([wave_of[r] for r in b.run]),
+                              {"units": "1", "long_name": "U* over the averaging window against beat phase"})
     ds = ds.set_index(run=["D", "Wo", "stiffness"]).unstack("run")
     ds = ds.assign_coords(phase=("phase", np.linspace(0, 1, PHASES, endpoint=False) + 0.5 / PHASES,
                                  {"units": "1", "long_name": "phase within the beat"}))
     ds["D"].attrs = {"units": "1", "long_name": "FHN diffusivity D"}
     ds["Wo"].attrs = {"units": "1", "long_name": "Womersley number"}
     ds["stiffness"].attrs = {"units": "1", "long_name": "stiffness multiplier"}
-    ds.attrs = {"title": "heartpump sweep: per-run metrics on D x Wo x stiffness", "Conventions": "CF-1.10",
-                "runs": len(df), "N": ",".join(map(str, sorted(set(df.N))))}
+    ds.attrs = {"title": "heartpump sweep: per-run metrics on D x Wo x stiffness (base runs; variants in the CSV)",
+                "Conventions": "CF-1.10", "runs": len(b), "N": ",".join(map(str, sorted(set(df.N))))}
     write_atomic(ds, nc_path)
     return df

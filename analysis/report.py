@@ -135,21 +135,106 @@ def verification(paths):
     return out
 
 
-def write(table_csv, figure_names, out_path, verification_paths=None):
+def _pm(m, e):
+    return f"{m:+.3f} ± {e:.3f}" if np.isfinite(e) else f"{m:+.3f} ± ?"
+
+
+def statistics(df):
+    """Wo >= 10 (and every other non-periodic run): mean ± 95 % interval, the second realisation, the verdict."""
+    b = df[(df.variant == "base") & ((df.reproducible >= 0) | (df.periodic_tolerance_met < 1))]
+    if not len(b):
+        return []
+    t = b.assign(mean=[_pm(m, e) for m, e in zip(b.mean_u_star, b.ci95_u_star)],
+                 replicate=[_pm(m, e) if np.isfinite(m) else "—" for m, e in
+                            zip(b.replicate_mean_u_star, b.replicate_ci95_u_star)],
+                 reproducible=b.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}))
+    bad = int((b.reproducible == 0).sum())
+    return ["## Statistics where the flow is not periodic", "",
+            "Mean U* ± 95 % interval (batch means over the beats after the transient; `stat_method`); a second "
+            "realisation from a perturbed initial wall for every Wo ≥ "
+            "the configured threshold. Reproducible: the two intervals overlap.", "",
+            md_table(t, ["D", "Wo", "stiffness", "mean", "replicate", "reproducible", "beats_in_mean", "stat_method",
+                         "resolution_error", "stokes_layer_cells", "grid_reynolds_max"]), "",
+            f"{bad} of {int((b.reproducible >= 0).sum())} replicated points are not reproducible.", ""]
+
+
+def stimulus(df, stim_csv=None):
+    """Stimulus against wave: per D at the stiffness-1 Wo of the pacemaker_only runs, the pacemaker's shares of
+    the impulse, of the occlusion and of the net flow, and the stimulus' margin over its firing thresholds."""
+    out = ["## The stimulus against the propagated wave", ""]
+    pm = df[df.variant == "pacemaker_only"]
+    if len(pm):
+        rows = []
+        for r in pm.itertuples():
+            full = df[(df.variant == "base") & (df.D == r.D) & (df.Wo == r.Wo) & (df.stiffness == r.stiffness)]
+            if not len(full):
+                continue
+            f = full.iloc[0]
+            rows.append({"D": r.D, "Wo": r.Wo, "peak_v_pacemaker": f.peak_v_pacemaker, "peak_v_wave": f.peak_v_wave,
+                         "max_occlusion_pacemaker": f.max_occlusion_pacemaker, "max_occlusion_wave": f.max_occlusion_wave,
+                         "impulse_share_pacemaker": f.impulse_share_pacemaker,
+                         "occlusion_share_pacemaker": f.occlusion_share_pacemaker,
+                         "mean_u_star_all": _pm(f.mean_u_star, f.error_u_star),
+                         "mean_u_star_pacemaker_only": _pm(r.mean_u_star, r.error_u_star),
+                         "flow_share_pacemaker": r.mean_u_star / f.mean_u_star if f.mean_u_star else np.nan})
+        out += ["Peak activation potential (k_e/k_m)^¼, largest occlusion and the pacemaker region's shares of the "
+                "last beat's muscle impulse and occlusion integral ∫Σ max(0, 1 − diameter/d) dt, from the full runs; "
+                "the flow share is mean U* with only the pacemaker-region muscles contracting (variant "
+                "`pacemaker_only`) over mean U* with all of them (not additive: the flows interact).", "",
+                md_table(pd.DataFrame(rows), ["D", "Wo", "peak_v_pacemaker", "peak_v_wave", "max_occlusion_pacemaker",
+                                              "max_occlusion_wave", "impulse_share_pacemaker",
+                                              "occlusion_share_pacemaker", "mean_u_star_all",
+                                              "mean_u_star_pacemaker_only", "flow_share_pacemaker"]), ""]
+    if stim_csv and os.path.exists(stim_csv):
+        st = pd.read_csv(stim_csv)
+        out += ["Why this stimulus: the smallest amplitude (at the configured duration) and the shortest duration "
+                "(at the configured amplitude) that start a pulse leaving the pacemaker, on the racetrack's cable "
+                "alone (rule `stimulus_table`):", "",
+                md_table(st, ["D", "stimulus", "duration", "fires", "threshold_amplitude", "amplitude_margin",
+                              "threshold_duration", "duration_margin", "peak_v_pacemaker"]), "",
+                f"The paper's stimulus fires at {int(st.fires.sum())} of {len(st)} D values, with an amplitude margin "
+                f"of {st.amplitude_margin.min():.2g}–{st.amplitude_margin.max():.2g}× and a duration margin of "
+                f"{st.duration_margin.min():.2g}–{st.duration_margin.max():.2g}× (smallest at D = "
+                f"{st.D[st.amplitude_margin.idxmin()]:g}); it is kept for that reliability, and its cost, the "
+                "pacemaker squeeze at v ≈ 1.3, is measured above.", ""]
+    return out
+
+
+def claims_section(df):
+    try:
+        from . import claims
+    except ImportError:
+        return []
+    return ["## The paper's claims, decided from the data", "",
+            "Each claim is a rule on the table (`analysis/claims.py`): supported or contradicted when the "
+            "difference exceeds the combined errors (resolution + statistical), unresolved otherwise.", "",
+            claims.markdown(df), ""]
+
+
+def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_csv=None):
     df = pd.read_csv(table_csv)
+    if "variant" not in df:
+        df["variant"] = "base"
+    base = df[df.variant == "base"]
     lines = ["# heartpump report", "",
              "Generated by `snakemake` (rule `report`). U* = U/(d f) at the top cross-section, positive in the "
-             "direction of the activation wave; means are over the final beats after the transient and include "
-             "the stimulus spike at the start of each beat (`mean_u_star_no_spike` drops it).", "",
-             "## Measured trends against the paper's claims", ""] + trends(df) + ["", "## Figures", ""]
+             "direction of the activation wave; means are over the averaging window (`stat_method`: the final "
+             "beats of a periodic run, else batch means over every beat after the transient) and include "
+             "the stimulus spike at the start of each beat (`mean_u_star_no_spike` drops it). Every mean carries "
+             "`error_u_star` = resolution error of the nearest convergence case + 95 % statistical half-width.", ""]
+    lines += claims_section(df)
+    lines += ["## Measured trends against the paper's claims", ""] + trends(base) + [""]
+    lines += statistics(df) + stimulus(df, stimulus_csv) + ["## Figures", ""]
     for name in figure_names:
         rule, caption = _rule(name)
         lines += [f"### {name}", "", f"![{name}](figures/{name}.png)", "", f"{caption} Rule `{rule}`.", ""]
     lines += ["## Table (`results/tables/mean_velocity.csv`, rule `reduce`)", "",
-              md_table(df, ["D", "Wo", "stiffness", "N", "mean_u_star", "std_u_star", "peak_forward_u_star",
+              md_table(df, ["variant", "D", "Wo", "stiffness", "N", "mean_u_star", "ci95_u_star", "resolution_error",
+                            "error_u_star", "reproducible", "std_u_star", "peak_forward_u_star",
                             "peak_backward_u_star", "net_volume_per_beat", "beats_used", "periodic_tolerance_met",
                             "fhn_periodic", "active_pulses_last", "max_occlusion", "area_drift", "cells_across_tube",
-                            "grid_reynolds_max", "stokes_layer_cells", "wall_time_s"]), "",
+                            "grid_reynolds_max", "stokes_layer_cells", "hf_power_fraction", "forward_peaks",
+                            "backward_peaks", "backflow_fraction", "wall_time_s"]), "",
               "`periodic_tolerance_met`: the beat-averaged U* repeated; `fhn_periodic`: the FHN cable state repeated "
               "between the last two beat starts; `grid_reynolds_max` = max|u|·h/ν.", ""]
     lines += verification(verification_paths or {})

@@ -9,7 +9,8 @@ base:
     muscle: {k_m: auto}
     beats: {min: 4, tol: 0.05, average: 2, transient: 1}
   grid: {n: 128}
-  time: {dt: auto, t_end: 14.0, checkpoint_every: 120.0}   # t_end = the maximum number of beats
+  time: {dt: auto, t_end: 21.0, checkpoint_every: 120.0}   # t_end = the maximum number of beats (a run that
+                                  # is not periodic by then gets a batch-means interval over its last 20 beats)
   output: {every: 10}
 
 # Named sweeps: each is the product of its lists; the union is simulated once per unique point.
@@ -22,9 +23,28 @@ sweeps:
     D: [0.1, 0.25, 0.5, 0.75, 1.0]
     Wo: [1.0]
     stiffness: [0.25, 0.5, 1.0, 2.0, 4.0]
+  fixed_occlusion:                # the stiffness sweep unconfounded: k_m ∝ stiffness (same static occlusion)
+    D: [0.1, 1.0]
+    Wo: [1.0]
+    stiffness: [0.25, 0.5, 2.0, 4.0]
+    set: {scene.muscle.stiffness_exponent: 1.0}
+  pacemaker_only:                 # stimulus against wave: only the pacemaker-region muscles contract
+    D: [0.1, 1.0, 10.0, 100.0]
+    Wo: [1.0]
+    stiffness: [1.0]
+    set: {scene.muscle.region: pacemaker}
 
 # Per-point overrides of any base key: `match` selects points (all given axes equal), `set` overrides.
-overrides: []
+# Wo >= 10 flows are not periodic: always 21 beats and a batch-means interval over the last 20.
+overrides:
+  - {match: {Wo: 10.0}, set: {scene.beats.min: 21, scene.beats.statistics: batch}}
+  - {match: {Wo: 30.0}, set: {scene.beats.min: 21, scene.beats.statistics: batch}}
+
+# Statistics where the flow is not periodic: a second realisation (perturbed initial wall) of every point
+# with Wo >= replicate_from_wo; the two must agree within their 95 % intervals to count as reproducible.
+statistics:
+  replicate_from_wo: 10.0
+  perturbation: {amplitude: 0.1, seed: 1}   # wall displacement, grid cells
 
 # The FHN travelling-wave figure (fhn_cable scene: no fluid, no structure).
 fhn_waves:
@@ -42,12 +62,14 @@ figures:
 
 # Error against run time (`snakemake convergence`).
 convergence:
-  cases:                              # reference cases (default stiffness)
+  cases:                              # reference cases (default stiffness); per case n, dt_factors, beats
     - {D: 100.0, Wo: 1.0}
     - {D: 0.1, Wo: 1.0}
+    - {D: 100.0, Wo: 10.0, n: [128, 256], dt_factors: [1.0], beats: 21, statistics: batch}
   n: [64, 128, 256]
   dt_factors: [1.0, 0.5, 0.25]        # × the auto step, at the default N
   beats: 3                            # fixed beat count for every refinement run
+  threads_from_n: 512                 # 2 threads buy 1.09x at N = 256: one core per run below 512
   fhn_dx: [4.0, 2.0, 1.0, 0.5, 0.25]  # FHN cable refinement (D = 100 and D = 1, FHN length units)
   fhn_dt: [0.1, 0.05, 0.025, 0.0125]  # FHN step (FHN time units)
 

@@ -10,8 +10,11 @@ base:
 sweeps:
   wo_sweep: {D: [0.1, 100.0], Wo: [0.1, 1.0, 10.0], stiffness: [1.0]}
   stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0]}
+  fixed_occlusion: {D: [0.1], Wo: [1.0], stiffness: [0.5], set: {scene.muscle.stiffness_exponent: 1.0}}
+  pacemaker_only: {D: [100.0], Wo: [1.0], stiffness: [1.0], set: {scene.muscle.region: pacemaker}}
 overrides:
-  - {match: {Wo: 10.0}, set: {output.every: 5}}
+  - {match: {Wo: 10.0}, set: {output.every: 5, scene.beats.statistics: batch}}
+statistics: {replicate_from_wo: 10.0, perturbation: {amplitude: 0.1, seed: 1}}
 fhn_waves: {D: [0.1, 100.0], beats: 0.2}
 figures:
   ustar_time_D: [0.1, 100.0]
@@ -21,7 +24,7 @@ figures:
   stiffness_Wo: 1.0
   beats_shown: 1
 convergence:
-  cases: [{D: 100.0, Wo: 1.0}]
+  cases: [{D: 100.0, Wo: 1.0}, {D: 100.0, Wo: 10.0, n: [48, 64], dt_factors: [1.0], beats: 0.05, statistics: batch}]
   n: [48, 64]
   dt_factors: [1.0, 0.5]
   beats: 0.05

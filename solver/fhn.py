@@ -176,13 +176,15 @@ class MuscleDriver:
     """Driver (called by IBModel before the forces each step): one cable step per fluid step with
     dt_f = dt·F/T, then springs.stiffness = k_m·a with a = max(v,0)⁴ of v interpolated (linearly) to the muscle
     stations (`activation='point'`) or the cable average of max(v,0)⁴ over each station's stretch ('average',
-    converges with the grid). `impulse` accumulates Σ_k k_e,k·Δt (the muscle impulse)."""
+    converges with the grid). `active` (optional 0/1 per station) switches muscles off. `impulse_station`
+    accumulates k_e,k·Δt per station (the muscle impulse), `peak_stiffness` the largest k_e,k so far."""
 
-    def __init__(self, cable, springs, station_s, k_m, period, activation="point"):
+    def __init__(self, cable, springs, station_s, k_m, period, activation="average", active=None):
         if activation not in ACTIVATIONS:
             raise ValueError(f"muscle activation {activation!r}: choose one of {ACTIVATIONS}")
         self.cable, self.springs, self.k_m, self.period = cable, springs, float(k_m), float(period)
-        self.activation, self.impulse = activation, 0.0
+        self.activation = activation
+        self.active = None if active is None else np.asarray(active, float)
         self._csr = stretch_weights(station_s, cable)
         s = np.clip(np.asarray(station_s, float), cable.s[0], cable.s[-1])
         self.inside = (np.asarray(station_s) >= 0) & (np.asarray(station_s) <= cable.length)
@@ -190,7 +192,13 @@ class MuscleDriver:
         self._j, self._j1 = j, j + 1
         self._a = (s - cable.s[j]) / cable.dx
         self._v = np.zeros(len(s))
+        self.impulse_station = np.zeros(len(s))
+        self.peak_stiffness = np.zeros(len(s))
         self.springs.max_stiffness[...] = self.k_m * peak_potential(cable.p) ** 4   # for the dt estimate
+
+    @property
+    def impulse(self):
+        return float(self.impulse_station.sum())
 
     def set_dt(self, dt):
         self.cable.set_dt(dt * self.cable.beat / self.period)
@@ -204,15 +212,20 @@ class MuscleDriver:
 
     def __call__(self, model, t, dt):
         self.cable.step()
+        k = self.springs.stiffness
         if self.activation == "average":
-            averaged_stiffness(self.cable.v, *self._csr, self.k_m, self.springs.stiffness)
+            averaged_stiffness(self.cable.v, *self._csr, self.k_m, k)
         else:
-            muscle_stiffness(self.station_v(), self.k_m, out=self.springs.stiffness)
-        self.impulse += float(self.springs.stiffness.sum()) * dt
+            muscle_stiffness(self.station_v(), self.k_m, out=k)
+        if self.active is not None:
+            k *= self.active
+        self.impulse_station += k * dt
+        np.maximum(self.peak_stiffness, k, out=self.peak_stiffness)
 
     def state(self):
-        return {**self.cable.state(), "impulse": np.array(self.impulse)}
+        return {**self.cable.state(), "impulse": self.impulse_station.copy(), "peak": self.peak_stiffness.copy()}
 
     def load_state(self, s):
         self.cable.load_state(s)
-        self.impulse = float(s.get("impulse", 0.0))
+        self.impulse_station[...] = s.get("impulse", 0.0)
+        self.peak_stiffness[...] = s.get("peak", 0.0)

@@ -103,7 +103,7 @@ def test_muscle_stiffness_mapping():
 
 
 def test_muscle_driver_wiring():
-    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "muscle": {"k_m": 1000.0}}, "grid": {"n": 64},
+    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "muscle": {"k_m": 1000.0, "activation": "point"}}, "grid": {"n": 64},
                    "time": {"t_end": 0.01}})
     scene, sim = prepare(cfg)
     model = scene.model

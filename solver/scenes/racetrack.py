@@ -39,19 +39,28 @@ SCHEMA = {
     "bending_stiffness": Spec("number", 3.0e-4, "reference wall bending rigidity B", lo=0, lo_open=True,
                               units="M L3 T-2"),
     "target_stiffness": Spec("number", 1.0e6, "target-point stiffness κ (force per length per displacement)",
-                             lo=0, lo_open=True, units="M T-2"),
+                             lo=0, lo_open=True, units="M L-1 T-2"),
     "rigid_support": Spec("bool", True, "the rigid parts take the load of the flexible walls tethered to them "
                           "(false: the tethers pull the target points, 0.18 h at κ = 1e6, N = 128)"),
     "muscle": {
         "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
-                    lo=0, lo_open=True, units="M T-2"),
+                    lo=0, lo_open=True, units="M L-1 T-2"),
         "k_ref": Spec("number", 5000.0, "k_m at Wo = womersley_ref when k_m is auto", lo=0, lo_open=True),
         "womersley_ref": Spec("number", 1.0, "Wo at which auto k_m equals k_ref", lo=0, lo_open=True),
         "viscous_exponent": Spec("number", 0.34, "α of the auto rule k_m = k_ref·max(1, μ/μ_ref)^α (fitted: equal occlusion at Wo = 0.1, 0.3, 1)", lo=0, hi=2),
+        "stiffness_exponent": Spec("number", 0.0, "β: k_m is multiplied by stiffness^β (1: muscles scale with the "
+                                   "walls, so the static occlusion is the same at every stiffness)", lo=0, hi=2),
         "rest_length": Spec("number", 0.25, "muscle rest length as a fraction of d", lo=0, hi=1),
-        "activation": Spec("string", "point", "a in k_e = k_m·a: max(v,0)⁴ of v sampled at the station (point) or the "
+        "activation": Spec("string", "average", "a in k_e = k_m·a: max(v,0)⁴ of v sampled at the station (point) or the "
                            "cable average of max(v,0)⁴ over the station's stretch (average: converges with N)",
                            choices=["point", "average"]),
+        "region": Spec("string", "all", "which muscles contract: all, only those in the pacemaker (stimulus) region, "
+                       "or only those outside it (the propagated wave)", choices=["all", "pacemaker", "wave"]),
+    },
+    "perturbation": {
+        "amplitude": Spec("number", 0.0, "random initial displacement of the flexible wall points, in grid cells h "
+                          "(a second realisation of the same run)", lo=0, hi=0.5),
+        "seed": Spec("integer", 0, "seed of the initial displacement", lo=0),
     },
     "fhn": fhn_schema(),
     "beats": {
@@ -62,6 +71,9 @@ SCHEMA = {
         "transient": Spec("integer", 1, "beats always excluded from the means", lo=0),
         "spike": Spec("number", 0.1, "leading fraction of each beat excluded by the *_no_spike means", lo=0,
                       hi=0.9),
+        "statistics": Spec("string", "auto", "window of the mean: auto = the final `average` beats when the run is "
+                           "periodic, else every beat after the transient with a batch-means 95 % interval; batch = "
+                           "always the latter", choices=["auto", "batch"]),
         "fhn_tol": Spec("number", 0.01, "the FHN state repeats when max |Δv|, |Δw| on the cable between the starts of "
                         "the last two beats is below this (recorded as fhn_periodic; the stop rule looks at U*)", lo=0),
     },
@@ -76,10 +88,11 @@ def mu_from_womersley(womersley, d, frequency, rho):
 
 def muscle_k(sc, mu, rho):
     m = sc["muscle"]
+    scale = sc["stiffness"] ** m["stiffness_exponent"]
     if m["k_m"] != "auto":
-        return float(m["k_m"])
+        return float(m["k_m"]) * scale
     mu_ref = mu_from_womersley(m["womersley_ref"], sc["diameter"], sc["frequency"], rho)
-    return m["k_ref"] * max(1.0, mu / mu_ref) ** m["viscous_exponent"]
+    return m["k_ref"] * max(1.0, mu / mu_ref) ** m["viscous_exponent"] * scale
 
 
 def resolution(sim, d, nu, frequency):
@@ -89,6 +102,37 @@ def resolution(sim, d, nu, frequency):
     max_u = sim.max_cfl * h / sim.dt
     return {"cells_across_tube": d / h, "max_velocity": max_u, "grid_reynolds_max": max_u * h / nu,
             "stokes_layer_cells": math.sqrt(2 * nu / (2 * math.pi * frequency)) / h}
+
+
+def perturb(X, points, p, h):
+    """A second realisation: displace `points` by amplitude·h·N(0, 1) per coordinate (seeded)."""
+    if p["amplitude"] > 0:
+        X[points] += p["amplitude"] * h * np.random.default_rng(p["seed"]).standard_normal((len(points), 2))
+
+
+def regions(rec, brec, driver, pm, d, k_station, period, t_end):
+    """Stimulus against wave: peak activation potential (k_e/k_m)^¼, the last beat's muscle impulse and the
+    occlusion of the pacemaker-region muscles and of the others (the propagated wave), and the pacemaker's
+    shares of the impulse and of the occlusion integral ∫ Σ_k max(0, 1 − diameter_k/d) dt over the last beat."""
+    out = {}
+    peak = (driver.peak_stiffness / k_station) ** 0.25
+    imp = np.asarray(brec.data["muscle_impulse"], float)
+    imp_pm = np.asarray(brec.data["muscle_impulse_pacemaker"], float)
+    n = int(math.floor(t_end / period + 1e-9))
+    t = np.asarray(rec.t)
+    sel = (t > (n - 1) * period + 1e-12) & (t <= n * period + 1e-12) if n >= 1 else t >= 0
+    squeeze = np.clip(1 - np.asarray(rec.data["diameter"])[sel] / d, 0, None) if sel.any() else np.zeros((1, len(pm)))
+    total_imp = imp[-1] - imp[-2] if len(imp) > 1 else math.nan
+    pm_imp = imp_pm[-1] - imp_pm[-2] if len(imp) > 1 else math.nan
+    for name, m in (("pacemaker", pm), ("wave", ~pm)):
+        out[f"peak_v_{name}"] = float(peak[m].max()) if m.any() else 0.0
+        out[f"max_occlusion_{name}"] = float(squeeze[:, m].max()) if m.any() else 0.0
+    out["muscle_impulse_last_beat_pacemaker"] = float(pm_imp)
+    out["muscle_impulse_last_beat_wave"] = float(total_imp - pm_imp)
+    out["impulse_share_pacemaker"] = float(pm_imp / total_imp) if total_imp > 0 else math.nan
+    tot = squeeze.sum()
+    out["occlusion_share_pacemaker"] = float(squeeze[:, pm].sum() / tot) if tot > 0 else math.nan
+    return out
 
 
 def check(cfg):
@@ -164,10 +208,14 @@ def build(cfg):
     f = sc["fhn"]
     cable = make_cable(sc["D"], f, 0.025)
     station_s = (geo.stations - f["excitable"][0]) * f["length"]
-    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period, sc["muscle"]["activation"])
+    pm = (geo.stations >= f["pacemaker"][0]) & (geo.stations <= f["pacemaker"][1])    # stimulus-region muscles
+    region = sc["muscle"]["region"]
+    active = None if region == "all" else (pm if region == "pacemaker" else ~pm)
+    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period, sc["muscle"]["activation"], active)
     forces.append(muscles)
     model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver])
     kid, h = model.kid, grid.h
+    perturb(model.X, np.concatenate([fo, fi]), sc["perturbation"], h)
     sec = np.ascontiguousarray(geo.section)
     Usec = np.zeros_like(sec)
     outer, inner = idx["outer"], idx["inner"]
@@ -195,11 +243,14 @@ def build(cfg):
                     {"v": (("station",), "1", "FHN potential at the muscle stations")})
     brec = BeatRecorder(model, period, lambda m: {"v_cable": cable.v, "w_cable": cable.w,
                                                   "active_pulses": active_pulses(cable.v),
-                                                  "muscle_impulse": driver.impulse},
+                                                  "muscle_impulse": driver.impulse,
+                                                  "muscle_impulse_pacemaker": float(driver.impulse_station[pm].sum())},
                         {"v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
                          "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
                          "active_pulses": ((), "1", "separate regions with v > 0.3 on the cable at the start of the beat"),
-                         "muscle_impulse": ((), "M T-1", "muscle impulse Σ k_e Δt accumulated up to the start of the beat")})
+                         "muscle_impulse": ((), "M T-1", "muscle impulse Σ k_e Δt accumulated up to the start of the beat"),
+                         "muscle_impulse_pacemaker": ((), "M T-1", "muscle impulse of the pacemaker-region muscles "
+                                                      "accumulated up to the start of the beat")})
     coords = {"station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
                                                                      "section from its pacemaker end"}),
               "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"})}
@@ -220,6 +271,7 @@ def build(cfg):
                     "active_pulses_last": int(brec.data["active_pulses"][-1]) if brec.data["active_pulses"] else 0,
                     "muscle_impulse_last_beat": float(np.diff(brec.data["muscle_impulse"])[-1])
                     if len(brec.data["muscle_impulse"]) > 1 else -1.0})
+        out.update(regions(rec, brec, driver, pm, d, k_m * geo.ds_flex, period, sim.model.t))
         return out
     return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec, brec], coords, [stop],
                  u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)

@@ -41,12 +41,53 @@ def periodic_stop(sim, rec, beats, period):
     return None
 
 
+T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
+        12: 2.179, 15: 2.131, 20: 2.086, 30: 2.042}
+
+
+def t975(dof):
+    """Two-sided 95 % Student-t quantile (table, the next smaller tabulated dof: conservative)."""
+    return T975[max(k for k in T975 if k <= dof)] if dof < 30 else 1.96 + 2.5 / dof
+
+
+def batch_means(x, max_lag1=0.2, min_batches=5):
+    """Mean of the beat means x and its 95 % half-width by batch means: the smallest batch size b whose batch
+    means have |lag-1 autocorrelation| < max_lag1 (at least min_batches batches; the earliest beats are dropped
+    so that the batches tile the end of the run). Returns (mean, half_width, b, batches)."""
+    x = np.asarray(x, float)
+    b_best = None
+    for b in range(1, max(1, len(x) // min_batches) + 1):
+        y = x[len(x) % b:].reshape(-1, b).mean(axis=1)
+        d = y - y.mean()
+        r1 = float(d[1:] @ d[:-1] / (d @ d)) if d @ d > 0 else 0.0
+        b_best = b
+        if abs(r1) < max_lag1:
+            break
+    y = x[len(x) % b_best:].reshape(-1, b_best).mean(axis=1)
+    if len(y) < 2:
+        return float(y.mean()), math.nan, b_best, len(y)
+    return float(y.mean()), t975(len(y) - 1) * float(y.std(ddof=1)) / math.sqrt(len(y)), b_best, len(y)
+
+
 def beat_means(rec, beats, period, t_end):
-    """Derived attributes: means over the final `average` beats after the transient (whole beats, the
-    stimulus spike included; *_no_spike drop the first `spike` fraction of each beat)."""
+    """Derived attributes: the mean U* and its 95 % statistical half-width over a window of whole beats after
+    the transient (the stimulus spike included; *_no_spike drop the first `spike` fraction of each beat).
+
+    Window: the final `average` beats when the run met the periodic-state tolerance (half-width = the last
+    beat-to-beat change of the beat mean, the periodicity residual); otherwise, or with `statistics: batch`,
+    every beat after the transient, with a batch-means interval (autocorrelation-aware)."""
     n = int(math.floor(t_end / period + 1e-9))
     means = per_beat(rec, period, n)
-    first = min(max(beats["transient"], n - beats["average"]), max(n - 1, 0))
+    change = relative_change(means[beats["transient"]:], beats["floor"]) if n else math.inf
+    periodic = change < beats["tol"]
+    after = means[beats["transient"]:] if n > beats["transient"] else means
+    if (beats["statistics"] == "batch" or not periodic) and len(after) >= 2 * 5:
+        _, half, b, nb = batch_means(after)
+        method, first = f"batch_means (batch {b} beats, {nb} batches)", n - nb * b
+    else:
+        first = min(max(beats["transient"], n - beats["average"]), max(n - 1, 0))
+        half = abs(means[-1] - means[-2]) if n >= 2 else math.nan
+        method = "periodic residual" if periodic else "residual (too few beats for batch means)"
     t = np.asarray(rec.t)
     sel = (t > first * period + 1e-12) & (t <= n * period + 1e-12)
     if n == 0 or not sel.any():        # shorter than a beat: everything after t = 0
@@ -56,8 +97,9 @@ def beat_means(rec, beats, period, t_end):
     flux = np.asarray(rec.data["flux"])[sel]
     phase = (t[sel] / period) % 1.0
     keep = phase > beats["spike"]
-    change = relative_change(means[beats["transient"]:], beats["floor"]) if n else math.inf
     return {"mean_u_star": float(u.mean()) if u.size else math.nan,
+            "ci95_u_star": float(half), "stat_method": method,
+            "beats_in_mean": n - first,
             "std_u_star": float(u.std()) if u.size else math.nan,
             "peak_forward_u_star": float(u.max()) if u.size else math.nan,
             "peak_backward_u_star": float(u.min()) if u.size else math.nan,
@@ -65,7 +107,7 @@ def beat_means(rec, beats, period, t_end):
             "net_volume_per_beat": float(flux.mean() * period) if flux.size else math.nan,
             "beats_used": n, "mean_first_beat": first, "beat_mean_u_star": means if n else np.array([math.nan]),
             "last_beat_change": float(change) if math.isfinite(change) else -1.0,
-            "periodic_tolerance_met": int(change < beats["tol"]),
+            "periodic_tolerance_met": int(periodic),
             "means_include_stimulus_spike": 1, "spike_fraction_excluded_by_no_spike": beats["spike"]}
 
 

@@ -64,10 +64,16 @@ def smoke(tmp_path_factory):
 def test_smoke_table_and_figures(smoke):
     res = smoke / "results"
     df = pd.read_csv(res / "tables" / "mean_velocity.csv")
-    assert len(df) == 7
+    assert len(df) == 9 and sorted(df.variant.unique()) == ["base", "fixed_occlusion", "pacemaker_only"]
     for col in ("mean_u_star", "std_u_star", "peak_forward_u_star", "peak_backward_u_star",
-                "net_volume_per_beat", "wall_time_s"):
+                "net_volume_per_beat", "wall_time_s", "resolution_error", "hf_power_fraction"):
         assert np.all(np.isfinite(df[col])), col
+    base = df[df.variant == "base"]
+    replicated = base[base.Wo >= 10.0]           # the second realisations are folded into their base rows
+    assert len(replicated) == 2 and replicated.replicate_mean_u_star.notna().all()
+    assert set(replicated.reproducible) <= {0, 1} and (base[base.Wo < 10].reproducible == -1).all()
+    assert (base[base.Wo >= 10].resolution_case == "D=100, Wo=10").all()   # the Wo = 10 convergence case
+    assert (base[base.Wo < 10].resolution_case == "D=100, Wo=1").all()
     names = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
              "ustar_time_D~100.0", "ustar_diff_Wo~0.1", "ustar_diff_Wo~10.0", "work_precision",
              "work_precision_fhn", "stability"]

@@ -6,17 +6,21 @@ from snakemake.utils import Paramspace, validate
 
 validate(config, "../schemas/config.schema.yaml")
 
-from analysis.grid import check_base, estimate_minutes, fmt, run_config, sweep_table  # noqa: E402
+from analysis.grid import check_base, estimate_minutes, fmt, run_config, sweep_table, variant_table  # noqa: E402
 
 check_base(config)                       # solver-level validation of `base` before any job starts
 POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
 paramspace = Paramspace(POINTS, filename_params="*")
 RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
+VARIANTS = variant_table(config)         # sweeps with `set` and the replicates: results/runs/<variant>/...
+VARIANT_RUNS = [f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"
+                for r in VARIANTS.itertuples()]
 FLOAT = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 FIGFMT = ["png", "pdf"]
 
 
 wildcard_constraints:
+    variant=r"[A-Za-z][A-Za-z0-9_]*",
     D=FLOAT,
     Wo=FLOAT,
     stiffness=FLOAT,
@@ -51,3 +55,15 @@ def membrane_config(n):
     return {"scene": {"type": "ellipse", "a": 0.2, "b": 0.4, "rest_length": 0.0, "spacing": 0.969,
                       "stiffness": 2.957 * (64 / n) ** 2},
             "grid": {"n": n}, "fluid": {"mu": 0.01}, "time": {"t_end": 1.5}, "output": {"every": 50}}
+
+
+def conv_case(conv, case, n_default):
+    """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n,
+    dt_factors, beats and statistics replace the global ones)."""
+    beats = float(case.get("beats", conv.get("beats", 3)))
+    levels = sorted({(n, fmt(1.0)) for n in case.get("n", conv.get("n", [64, 128, 256]))}
+                    | {(n_default, fmt(f)) for f in case.get("dt_factors", conv.get("dt_factors", [1.0, 0.5, 0.25]))})
+    keys = {"time.t_end": beats, "scene.beats.min": int(math.ceil(beats)), "scene.beats.average": 1}
+    if case.get("statistics"):
+        keys["scene.beats.statistics"] = case["statistics"]
+    return {"levels": levels, "keys": keys, "beats": beats}

@@ -3,12 +3,16 @@
 
 rule reduce:
     input:
-        RUNS,
+        runs=RUNS,
+        variants=VARIANT_RUNS,
+        convergence=CONV_OUT[:1] if VERIFICATION_FOR_REPORT else [],
     output:
         csv="results/tables/mean_velocity.csv",
         nc="results/tables/combined.nc",
     log:
         "results/logs/reduce.log",
+    params:
+        n_default=N_DEFAULT,
     threads: 1
     resources:
         runtime=15,

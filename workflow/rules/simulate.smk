@@ -22,6 +22,27 @@ rule simulate:
         "../scripts/simulate.py"
 
 
+rule simulate_variant:
+    output:
+        "results/runs/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}.nc",
+    log:
+        "results/logs/simulate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}.log",
+    benchmark:
+        "results/benchmarks/simulate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}.tsv"
+    params:
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant),
+    threads: 1
+    resources:
+        runtime=lambda wc: estimate_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
+        mem_mb=2000,
+    group:
+        "simulate"
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
 rule fhn_cable:
     output:
         "results/fhn/D~{D}.nc",

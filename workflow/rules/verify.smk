@@ -2,11 +2,10 @@
 CONV = config.get("convergence", {})
 STAB = config.get("stability", {})
 N_DEFAULT = config["base"].get("grid", {}).get("n", 128)
-CONV_CASES = [(fmt(c["D"]), fmt(c["Wo"])) for c in CONV.get("cases", [{"D": 100.0, "Wo": 1.0}])]
-CONV_LEVELS = sorted({(n, fmt(1.0)) for n in CONV.get("n", [64, 128, 256])}
-                     | {(N_DEFAULT, fmt(f)) for f in CONV.get("dt_factors", [1.0, 0.5, 0.25])})
-CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for D, Wo in CONV_CASES
-             for n, s in CONV_LEVELS]
+CONV_CASES = {(fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT)
+              for c in CONV.get("cases", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}])}
+CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for (D, Wo), c in CONV_CASES.items()
+             for n, s in c["levels"]]
 STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
                     s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])],
                     D=[fmt(x) for x in STAB.get("D", [100.0])])
@@ -48,11 +47,10 @@ rule convergence_run:
         dts=FLOAT,
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, 1.0, {
-            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), "time.t_end": float(CONV.get("beats", 3)),
-            "scene.beats.min": int(math.ceil(CONV.get("beats", 3))), "scene.beats.average": 1}),
+            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]}),
     threads: lambda wc: CONV.get("threads", 2) if int(wc.n) >= CONV.get("threads_from_n", 256) else 1
     resources:
-        runtime=lambda wc: int(30 * (int(wc.n) / 128) ** 3 / float(wc.dts)) + 10,
+        runtime=lambda wc: int(10 * CONV_CASES[(wc.D, wc.Wo)]["beats"] * (int(wc.n) / 128) ** 3 / float(wc.dts)) + 10,
         mem_mb=3000,
     conda:
         "../envs/heartpump.yaml"
@@ -68,8 +66,7 @@ rule convergence_table:
     log:
         "results/logs/convergence/table.log",
     params:
-        cases=CONV_CASES,
-        levels=CONV_LEVELS,
+        cases=[{"D": D, "Wo": Wo, "levels": c["levels"]} for (D, Wo), c in CONV_CASES.items()],
         n_default=N_DEFAULT,
         fhn_dx=CONV.get("fhn_dx", [4.0, 2.0, 1.0, 0.5, 0.25]),
         fhn_dt=CONV.get("fhn_dt", [0.1, 0.05, 0.025, 0.0125]),

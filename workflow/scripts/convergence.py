@@ -7,8 +7,9 @@ from analysis.figures import work_precision
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 p = snakemake.params
 entries = []
-for D, Wo in p.cases:
-    for n, dts in p.levels:
+for c in p.cases:
+    D, Wo = c["D"], c["Wo"]
+    for n, dts in c["levels"]:
         f = f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.nc"
         case = f"D={float(D):g}, Wo={float(Wo):g}"
         if float(dts) == 1.0:

@@ -4,5 +4,7 @@ import logging
 from analysis.reduce import reduce
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
-df = reduce(list(snakemake.input), snakemake.output.csv, snakemake.output.nc)
+conv = list(snakemake.input.convergence)
+df = reduce(list(snakemake.input.runs) + list(snakemake.input.variants), snakemake.output.csv, snakemake.output.nc,
+            conv[0] if conv else None, snakemake.params.n_default)
 logging.info("reduced %d runs", len(df))

@@ -1,0 +1,59 @@
+"""The error of every tabulated mean: the resolution error of the nearest convergence case, the statistical
+95 % interval of the run, and the agreement of two realisations where there are two."""
+import math
+
+import numpy as np
+import pandas as pd
+
+
+def case_errors(conv, n_default):
+    """Per convergence case (D, Wo): resolution error of the mean U* at the default N and dt, the sum of the N
+    path's and the dt path's |mean − Richardson limit| (the finest run when no order could be observed)."""
+    out = []
+    for case, g in conv.groupby("case", sort=False):
+        parts = dict(p.split("=") for p in case.replace(" ", "").split(","))
+        n_row = g[(g.path == "N") & (g.N == n_default)]
+        dt_row = g[(g.path == "dt") & (g.level == 1.0)]
+        if not len(n_row):
+            continue
+        e = float(n_row.err_mean_vs_richardson.iloc[0])
+        finer = g[(g.path == "N") & (g.N > n_default)]
+        if not len(finer):               # the default N is the finest level: the next coarser one bounds it
+            coarser = g[(g.path == "N") & (g.N < n_default)].sort_values("N")
+            e = abs(float(n_row.mean_u_star.iloc[0]) - float(coarser.mean_u_star.iloc[-1])) if len(coarser) else math.nan
+        e += float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else 0.0
+        levels = sorted(g[g.path == "N"].N)
+        out.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case, "error": e,
+                    "levels": "N=" + "/".join(map(str, levels))})
+    return pd.DataFrame(out)
+
+
+def resolution_error(D, Wo, cases):
+    """(error, case) for a point: the cases with the smallest Wo >= the point's Wo (the flow is harder to resolve
+    at higher Wo: thinner Stokes layer, larger grid Reynolds number, so a case at higher Wo bounds it), among
+    those the nearest D (in log D). NaN when the point's Wo is above every case's."""
+    ok = cases[cases.Wo >= Wo * (1 - 1e-9)] if len(cases) else cases
+    if not len(ok):
+        return math.nan, "none (Wo above every convergence case)"
+    ok = ok[ok.Wo == ok.Wo.min()]
+    best = ok.iloc[int(np.argmin(np.abs(np.log(ok.D.values) - math.log(D))))]
+    return float(best.error), best.case
+
+
+def attach(df, conv=None, n_default=128):
+    """Add resolution_error, resolution_case, error_u_star (= resolution_error + ci95_u_star) and, where the
+    table has a replicate, reproducible: 1 if the two 95 % intervals overlap, 0 if not, -1 with one realisation."""
+    df = df.copy()
+    cases = case_errors(conv, n_default) if conv is not None and len(conv) else pd.DataFrame()
+    res = [resolution_error(r.D, r.Wo, cases) if len(cases) else (math.nan, "none (no convergence study)")
+           for r in df.itertuples()]
+    df["resolution_error"] = [e for e, _ in res]
+    df["resolution_case"] = [c for _, c in res]
+    df["error_u_star"] = df.resolution_error + df.ci95_u_star
+    if "replicate_mean_u_star" in df:
+        gap = (df.mean_u_star - df.replicate_mean_u_star).abs()
+        df["reproducible"] = np.where(df.replicate_mean_u_star.isna(), -1,
+                                      (gap <= df.ci95_u_star + df.replicate_ci95_u_star).astype(int))
+    else:
+        df["reproducible"] = -1
+    return df
