@@ -50,23 +50,18 @@ def t975(dof):
     return T975[max(k for k in T975 if k <= dof)] if dof < 30 else 1.96 + 2.5 / dof
 
 
-def batch_means(x, max_lag1=0.2, min_batches=5):
-    """Mean of the beat means x and its 95 % half-width by batch means: the smallest batch size b whose batch
-    means have |lag-1 autocorrelation| < max_lag1 (at least min_batches batches; the earliest beats are dropped
-    so that the batches tile the end of the run). Returns (mean, half_width, b, batches)."""
+def batch_means(x, batches=5):
+    """Mean of the beat means x and its 95 % half-width from `batches` batch means (the earliest beats are
+    dropped so that the batches tile the end of the run): t(0.975, batches − 1)·s/√batches. Few, long batches
+    are the robust choice for short runs: with 20 beats the measured coverage is 0.96 / 0.93 / 0.88 / 0.80 for
+    AR(1) beat means of lag-1 correlation 0 / 0.3 / 0.6 / 0.8 (tests/test_statistics.py). Returns (mean,
+    half_width, batch size, batches)."""
     x = np.asarray(x, float)
-    b_best = None
-    for b in range(1, max(1, len(x) // min_batches) + 1):
-        y = x[len(x) % b:].reshape(-1, b).mean(axis=1)
-        d = y - y.mean()
-        r1 = float(d[1:] @ d[:-1] / (d @ d)) if d @ d > 0 else 0.0
-        b_best = b
-        if abs(r1) < max_lag1:
-            break
-    y = x[len(x) % b_best:].reshape(-1, b_best).mean(axis=1)
+    b = max(1, len(x) // batches)
+    y = x[len(x) % b:].reshape(-1, b).mean(axis=1) if len(x) >= b else x
     if len(y) < 2:
-        return float(y.mean()), math.nan, b_best, len(y)
-    return float(y.mean()), t975(len(y) - 1) * float(y.std(ddof=1)) / math.sqrt(len(y)), b_best, len(y)
+        return float(y.mean()), math.nan, b, len(y)
+    return float(y.mean()), t975(len(y) - 1) * float(y.std(ddof=1)) / math.sqrt(len(y)), b, len(y)
 
 
 def beat_means(rec, beats, period, t_end):

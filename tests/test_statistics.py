@@ -1,0 +1,98 @@
+"""Statistics of a run's mean and its waveform measures: batch-means coverage, peak counts, spectral share,
+backflow share, and the error attached to every tabulated mean."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.errors import attach, case_errors, resolution_error
+from analysis.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
+from solver.scenes.racetrack_stats import batch_means, t975
+
+
+def ar1(rng, n, phi, mu=0.3):
+    x = np.empty(n)
+    x[0] = rng.standard_normal() / math.sqrt(1 - phi**2)
+    for k in range(1, n):
+        x[k] = phi * x[k - 1] + rng.standard_normal()
+    return mu + 0.1 * x
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.6])
+def test_batch_means_interval_covers_the_true_mean(phi):
+    """20 correlated beat means (AR(1), lag-1 correlation phi): the 95 % batch-means interval covers the true
+    mean in >= 92 % (phi = 0) and >= 85 % (phi = 0.6; 0.88 measured) of 600 trials, where the naive interval
+    (every beat independent) covers < 80 %."""
+    rng = np.random.default_rng(3)
+    hit = naive = 0
+    trials = 600
+    for _ in range(trials):
+        x = ar1(rng, 20, phi)
+        m, half, b, nb = batch_means(x)
+        hit += abs(m - 0.3) <= half
+        naive += abs(x.mean() - 0.3) <= t975(19) * x.std(ddof=1) / math.sqrt(20)
+    assert (0.92 if phi == 0 else 0.85) <= hit / trials <= 0.99, hit / trials
+    if phi > 0:
+        assert naive / trials < 0.8 and hit > naive
+
+
+def test_t_quantiles():
+    assert t975(1) == pytest.approx(12.706) and t975(9) == pytest.approx(2.262)
+    assert t975(11) == pytest.approx(2.228)          # conservative: the next smaller tabulated dof
+    assert abs(t975(1000) - 1.96) < 0.01
+
+
+def test_peak_count_of_one_and_two_humps():
+    ph = (np.arange(200) + 0.5) / 200
+    one = np.exp(-((ph - 0.4) / 0.08) ** 2) - 0.2
+    two = one + np.exp(-((ph - 0.75) / 0.06) ** 2)
+    assert count_peaks(one) == 1 and count_peaks(two) == 2
+    assert count_peaks(two + 0.02 * np.sin(2 * np.pi * 40 * ph)) == 2    # ripple below 10 % prominence
+    assert count_peaks(-one) == 1 and count_peaks(-np.abs(one) - 1) == 0   # peaks must be positive
+
+
+def test_high_frequency_power_share_and_backflow():
+    t = np.arange(4000) / 1000.0                                 # 4 beats, 1000 samples per beat
+    u = np.sin(2 * np.pi * t) + 0.1 * np.sin(2 * np.pi * 10 * t)
+    assert hf_power_fraction(u, t, 5) == pytest.approx(0.01 / 1.01, rel=1e-3)
+    assert hf_power_fraction(np.sin(2 * np.pi * 3 * t), t, 5) < 1e-6
+    assert backflow_fraction(np.sin(2 * np.pi * t)) == pytest.approx(0.5, abs=1e-3)
+    assert backflow_fraction(np.abs(np.sin(2 * np.pi * t))) == 0.0
+    w = phase_average(t, u, 50)
+    assert np.allclose(w, np.interp((np.arange(50) + 0.5) / 50, t[:1000], u[:1000]), atol=0.08)
+
+
+def conv_table():
+    rows = []
+    for case, means, dt_means in (("D=100, Wo=1", [0.00, 0.12, 0.13], [0.12, 0.125, 0.126]),
+                                  ("D=0.1, Wo=1", [-0.03, -0.04, -0.02], [-0.04, -0.041, -0.041]),
+                                  ("D=100, Wo=10", [None, -0.5, -0.2], [-0.5])):
+        for N, m in zip((64, 128, 256), means):
+            if m is not None:
+                rows.append({"case": case, "path": "N", "level": N, "N": N, "mean_u_star": m,
+                             "err_mean_vs_richardson": abs(m - means[-1])})
+        for lvl, m in zip((1.0, 2.0, 4.0), dt_means):
+            rows.append({"case": case, "path": "dt", "level": lvl, "N": 128, "mean_u_star": m,
+                         "err_mean_vs_richardson": abs(m - dt_means[-1])})
+    return pd.DataFrame(rows)
+
+
+def test_resolution_error_uses_the_next_higher_wo_then_the_nearest_d():
+    cases = case_errors(conv_table(), 128)
+    assert resolution_error(100.0, 1.0, cases) == (pytest.approx(0.01 + 0.006), "D=100, Wo=1")
+    assert resolution_error(1.0, 0.3, cases)[1] == "D=0.1, Wo=1"      # nearest D in log: 1 decade vs 2
+    assert resolution_error(10.0, 1.0, cases)[1] == "D=100, Wo=1"
+    assert resolution_error(0.1, 3.0, cases) == (pytest.approx(0.3), "D=100, Wo=10")  # Wo = 3 bounded by Wo = 10
+    e, case = resolution_error(100.0, 30.0, cases)
+    assert math.isnan(e) and case.startswith("none")
+
+
+def test_attach_errors_and_reproducibility():
+    df = pd.DataFrame({"D": [100.0, 100.0, 0.1], "Wo": [1.0, 10.0, 10.0], "stiffness": 1.0,
+                       "mean_u_star": [0.13, -0.5, 0.2], "ci95_u_star": [0.002, 0.1, 0.05],
+                       "replicate_mean_u_star": [np.nan, -0.45, -0.3], "replicate_ci95_u_star": [np.nan, 0.1, 0.05]})
+    out = attach(df, conv_table(), 128)
+    assert list(out.reproducible) == [-1, 1, 0]
+    assert out.error_u_star.iloc[0] == pytest.approx(0.016 + 0.002)
+    assert out.error_u_star.iloc[1] == pytest.approx(0.3 + 0.1)
