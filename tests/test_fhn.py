@@ -152,3 +152,16 @@ def test_averaged_activation_gives_a_grid_independent_muscle_impulse(D):
     if D == 0.1:
         point = [beat_impulse(n, D, "point") for n in (64, 128, 256)]
         assert max(point) - min(point) > 0.04 * point[-1]       # what the averaging fixes
+
+
+def test_stimulus_thresholds_grow_with_diffusivity():
+    """A pacemaker loses charge to its neighbours faster at larger D, so the firing threshold rises with D; the
+    paper's stimulus (0.5 for 5 units) fires at D = 1 and 1000 with margin; just below the threshold nothing
+    leaves the pacemaker."""
+    from analysis.stimulus import _fires, table
+    t = table([1.0, 1000.0])
+    assert t.fires.all() and t.threshold_amplitude.is_monotonic_increasing
+    assert (t.amplitude_margin > 2).all() and (t.duration_margin > 2).all()
+    fhn = resolve({"scene": {"type": "racetrack"}})["scene"]["fhn"]
+    a = float(t.threshold_amplitude.iloc[1])
+    assert _fires(1000.0, fhn, a, 5.0)[0] and not _fires(1000.0, fhn, 0.9 * a, 5.0)[0]

@@ -229,3 +229,27 @@ def test_fhn_state_periodicity_is_recorded():
     assert ds.v_cable.dims == ("beat_time", "cable_node") and ds.v_cable.attrs["units"]
     impulse = np.diff(ds.muscle_impulse.values)
     assert np.all(impulse > 0) and np.isclose(ds.attrs["muscle_impulse_last_beat"], impulse[-1])
+
+
+def test_muscle_region_perturbation_and_stiffness_exponent():
+    """region: only the chosen muscles contract; perturbation: a seeded O(amplitude·h) wall displacement;
+    stiffness_exponent 1: k_m ∝ stiffness (static occlusion unchanged, since every structural force scales)."""
+    from solver.run import prepare
+    def build(**scene):
+        cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, **scene}, "grid": {"n": 64}, "time": {"t_end": 0.05}})
+        return prepare(cfg)
+    scene, sim = build(muscle={"region": "pacemaker", "k_m": 1000.0})
+    drv = scene.model.drivers[0]
+    for _ in range(300):                                  # into the stimulus: pacemaker muscles active
+        scene.model.step(sim.dt)
+    k = next(f for f in scene.model.forces if f.name == "muscles").stiffness
+    assert np.all(k[drv.active == 0] == 0) and np.all(k[drv.active > 0] > 0) and 0 < drv.active.sum() < len(k) / 5
+    assert np.isclose(drv.impulse, drv.impulse_station.sum()) and drv.impulse > 0
+    X0 = build()[0].model.X.copy()
+    Xa, Xb = build(perturbation={"amplitude": 0.1, "seed": 1})[0].model.X, build(perturbation={"amplitude": 0.1, "seed": 1})[0].model.X
+    h = 1.0 / 64
+    moved = np.linalg.norm(Xa - X0, axis=1)
+    assert np.array_equal(Xa, Xb) and 0.05 * h < moved.max() < 0.5 * h and np.count_nonzero(moved) < len(X0) / 2
+    k1 = build(muscle={"k_m": 1000.0, "stiffness_exponent": 1.0}, stiffness=2.0)[0].model.drivers[0].k_m
+    k0 = build(muscle={"k_m": 1000.0, "stiffness_exponent": 0.0}, stiffness=2.0)[0].model.drivers[0].k_m
+    assert k1 == pytest.approx(2 * k0)
