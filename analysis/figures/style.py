@@ -8,6 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 USTAR = r"$U^* = \bar U/(d f)$ (tube diameters per beat)"
 TSTAR = r"$t^* = t f$ (beats)"
+FLAGGED = "--"   # line style of a run flagged as not periodic or unresolved
 
 
 def save(fig, outputs):

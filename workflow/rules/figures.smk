@@ -47,7 +47,8 @@ rule fig_ustar_time:
         "results/logs/figures/ustar_time_D~{D}.log",
     params:
         figure="ustar_time",
-        beats=FIG.get("beats_shown", 3),
+        beats=FIG.get("beats_shown", 1),
+        inset_beat=FIG.get("inset_beat", 0),
     threads: 1
     resources:
         runtime=15,
@@ -67,7 +68,8 @@ rule fig_ustar_diff:
         "results/logs/figures/ustar_diff_Wo~{Wo}.log",
     params:
         figure="ustar_diff",
-        beats=FIG.get("beats_shown", 3),
+        beats=FIG.get("beats_shown", 1),
+        inset_beat=FIG.get("inset_beat", 0),
     threads: 1
     resources:
         runtime=15,
@@ -81,7 +83,6 @@ rule fig_ustar_diff:
 rule fig_mean_ustar:
     input:
         table="results/tables/mean_velocity.csv",
-        convergence=CONV_OUT[:1] if VERIFICATION_FOR_REPORT else [],
     output:
         figure_files("mean_ustar_vs_{axis}"),
     log:
@@ -91,7 +92,6 @@ rule fig_mean_ustar:
     params:
         figure="mean_ustar",
         stiffness_Wo=FIG.get("stiffness_Wo", 1.0),
-        n_default=N_DEFAULT,
     threads: 1
     resources:
         runtime=15,

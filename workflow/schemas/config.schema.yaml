@@ -52,7 +52,8 @@ properties:
       ustar_diff_Wo: {type: array, items: {type: number}, default: [0.1, 10.0], description: one U*(t) figure per Wo}
       ustar_diff_D: {type: array, items: {type: number}, default: [0.1, 1.0, 10.0, 100.0], description: D lines in those figures}
       stiffness_Wo: {type: number, default: 1.0, description: Wo of the stiffness figure}
-      beats_shown: {type: integer, minimum: 1, default: 3, description: final beats shown in U*(t) figures}
+      beats_shown: {type: integer, minimum: 1, default: 1, description: "beats shown in the zoomed inset of the U*(t) figures (which show the whole run)"}
+      inset_beat: {type: integer, minimum: 0, default: 0, description: "first beat (counted from 1) of that inset; 0: the last complete beats of the shortest run in the figure"}
   convergence:
     type: object
     description: Error against run time (snakemake convergence).

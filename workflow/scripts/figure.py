@@ -13,23 +13,18 @@ elif name == "geometry":
     cfg = resolve(snakemake.params.solver)
     for o in out:
         draw(cfg, o)
-elif name == "ustar_time":
+elif name in ("ustar_time", "ustar_diff"):
     from analysis.figures import ustar_time
-    ustar_time.plot(inp, "scene_womersley", f"D = {float(wc.D):g}: U* at the top cross-section", out,
-                    snakemake.params.beats)
-elif name == "ustar_diff":
-    from analysis.figures import ustar_time
-    ustar_time.plot(inp, "scene_D", f"Wo = {float(wc.Wo):g}: U* at the top cross-section", out,
-                    snakemake.params.beats)
+    key, what = ("scene_womersley", f"D = {float(wc.D):g}") if name == "ustar_time" else \
+        ("scene_D", f"Wo = {float(wc.Wo):g}")
+    ustar_time.plot(inp, key, f"{what}: U* at the top cross-section", out, snakemake.params.beats,
+                    snakemake.params.inset_beat)
 elif name == "mean_ustar":
     from analysis.figures import mean_ustar
-    n0 = snakemake.params.n_default
-    conv = list(snakemake.input.convergence)
-    errors = mean_ustar.resolution_errors(conv[0], n0) if conv else None
     if wc.axis == "stiffness":
-        mean_ustar.vs_stiffness(snakemake.input.table, snakemake.params.stiffness_Wo, out, errors=errors, n_default=n0)
+        mean_ustar.vs_stiffness(snakemake.input.table, snakemake.params.stiffness_Wo, out)
     else:
-        mean_ustar.vs_wo(snakemake.input.table, out, errors=errors, n_default=n0)
+        mean_ustar.vs_wo(snakemake.input.table, out)
 else:
     raise ValueError(f"unknown figure {name!r}")
 logging.info("wrote %s", out)
