@@ -8,6 +8,7 @@ include: "workflow/rules/verify.smk"
 include: "workflow/rules/reduce.smk"
 include: "workflow/rules/electro.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/regime.smk"
 
 
 rule all:

@@ -211,7 +211,7 @@ def claims_section(df):
             claims.markdown(df), ""]
 
 
-def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_csv=None):
+def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_csv=None, sections=()):
     df = pd.read_csv(table_csv)
     if "variant" not in df:
         df["variant"] = "base"
@@ -224,7 +224,10 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
              "`error_u_star` = resolution error of the nearest convergence case + 95 % statistical half-width.", ""]
     lines += claims_section(df)
     lines += ["## Measured trends against the paper's claims", ""] + trends(base) + [""]
-    lines += statistics(df) + stimulus(df, stimulus_csv) + ["## Figures", ""]
+    lines += statistics(df) + stimulus(df, stimulus_csv)
+    for path in sections:                       # e.g. results/regime_map.md from `snakemake regime_map`
+        lines += [open(path).read().strip(), ""]
+    lines += ["## Figures", ""]
     for name in figure_names:
         rule, caption = _rule(name)
         lines += [f"### {name}", "", f"![{name}](figures/{name}.png)", "", f"{caption} Rule `{rule}`.", ""]

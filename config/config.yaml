@@ -46,6 +46,13 @@ statistics:
   replicate_from_wo: 10.0
   perturbation: {amplitude: 0.1, seed: 1}   # wall displacement, grid cells
 
+# The bifurcation map (`snakemake regime_map`, its own target): D on a log grid, 4 points per decade.
+regime_map:
+  D: [0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0, 17.8, 31.6, 56.2, 100.0, 178.0, 316.0, 562.0, 1000.0]
+  Wo: [0.3, 1.0, 3.0]
+  stiffness: 1.0
+  electro_D: [0.133, 0.237, 0.422, 0.75, 1.33, 2.37, 4.22, 7.5, 13.3, 23.7, 42.2, 75.0, 133.0, 237.0, 422.0, 750.0]
+
 # The FHN travelling-wave figure (fhn_cable scene: no fluid, no structure).
 fhn_waves:
   D: [0.1, 1.0, 10.0, 100.0]
@@ -58,7 +65,7 @@ figures:
   ustar_diff_Wo: [0.1, 10.0]          # one figure per Wo, lines for ustar_diff_D
   ustar_diff_D: [0.1, 1.0, 10.0, 100.0]
   stiffness_Wo: 1.0
-  beats_shown: 3                      # final beats shown in U*(t) figures
+  beats_shown: 1                      # beats in the zoomed inset (the U*(t) figures show the whole run)
 
 # Error against run time (`snakemake convergence`).
 convergence:

@@ -26,7 +26,7 @@ figures:
   ustar_diff_Wo: [0.1, 10.0]
   ustar_diff_D: [0.1, 1.0, 10.0, 100.0]
   stiffness_Wo: 1.0
-  beats_shown: 3
+  beats_shown: 1
 convergence:
   cases: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 1.0}]
   n: [128, 256, 512, 1024]

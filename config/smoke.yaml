@@ -16,6 +16,7 @@ overrides:
   - {match: {Wo: 10.0}, set: {output.every: 5, scene.beats.statistics: batch}}
 statistics: {replicate_from_wo: 10.0, perturbation: {amplitude: 0.1, seed: 1}}
 fhn_waves: {D: [0.1, 100.0], beats: 0.2}
+regime_map: {D: [1.0, 10.0, 100.0], Wo: [1.0], stiffness: 1.0, electro_D: [3.16]}
 figures:
   ustar_time_D: [0.1, 100.0]
   ustar_time_Wo: [0.1, 1.0, 10.0]

@@ -1,5 +1,6 @@
 # Validate the config first, then turn the named sweeps into one table of unique run points.
 import math
+import os
 
 import pandas as pd
 from snakemake.utils import Paramspace, validate

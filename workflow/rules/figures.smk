@@ -105,7 +105,9 @@ rule fig_mean_ustar:
 rule report:
     input:
         table="results/tables/mean_velocity.csv",
+        stimulus="results/tables/stimulus.csv",
         figures=FIGURES,
+        regime_map=lambda wc: ["results/regime_map.md"] if os.path.exists("results/regime_map.md") else [],
         verification=VERIFICATION_FOR_REPORT,
     output:
         "results/report.md",

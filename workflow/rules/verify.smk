@@ -27,9 +27,37 @@ STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.
 VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config.get("report", {}).get("verification", True) else []
 
 
+FINE_N = CONV.get("fine_n", [512])
+FINE_CASES = [(D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV.get("fine_max_wo", 1.0)]
+FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" for D, Wo in FINE_CASES
+             for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
+
+
 rule convergence:
     input:
         CONV_OUT,
+
+
+rule convergence_fine:
+    input:
+        "results/tables/convergence_fine.csv",
+
+
+rule convergence_fine_table:
+    input:
+        FINE_RUNS,
+    output:
+        "results/tables/convergence_fine.csv",
+    log:
+        "results/logs/convergence/fine_table.log",
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/convergence_fine.py"
 
 
 rule stability:

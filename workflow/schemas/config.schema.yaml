@@ -22,6 +22,7 @@ properties:
         Wo: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: Womersley numbers}
         stiffness: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1,
                     description: multipliers of the reference stretching and bending stiffness}
+        set: {type: object, description: "dotted solver keys set on every point of this sweep: makes it a variant named after the sweep (runs in results/runs/<name>/)"}
   overrides:
     type: array
     description: Per-point overrides; `match` (D, Wo, stiffness values) selects points, `set` maps dotted solver keys to values.
@@ -33,6 +34,28 @@ properties:
       properties:
         match: {type: object, description: "axis -> value, e.g. {Wo: 10.0}"}
         set: {type: object, description: "dotted key -> value, e.g. {time.t_end: 30.0}"}
+  statistics:
+    type: object
+    description: Statistics where the flow is not periodic (second realisations).
+    default: {}
+    additionalProperties: false
+    properties:
+      replicate_from_wo: {type: number, exclusiveMinimum: 0, default: 10.0, description: "base points with Wo >= this get a second realisation (variant replicate)"}
+      perturbation:
+        type: object
+        default: {}
+        description: the replicate's initial perturbation
+        additionalProperties: false
+        properties:
+          amplitude: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "random displacement of the flexible wall points, grid cells"}
+          seed: {type: integer, minimum: 0, default: 1, description: random seed}
+  stimulus:
+    type: object
+    description: The pacemaker stimulus against its firing thresholds (rule stimulus_table, FHN cable alone).
+    default: {}
+    additionalProperties: false
+    properties:
+      D: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 1.0, 10.0, 100.0, 1000.0], description: diffusivities probed}
   fhn_waves:
     type: object
     description: The FHN travelling-wave figure (fhn_cable runs).
@@ -60,8 +83,11 @@ properties:
     default: {}
     additionalProperties: false
     properties:
-      cases: {type: array, default: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 1.0}], description: reference cases,
-              items: {type: object, required: [D, Wo], properties: {D: {type: number}, Wo: {type: number}}}}
+      cases: {type: array, default: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 1.0}], description: "reference cases; optional per-case n, dt_factors, beats and statistics (auto or batch) replace the global ones",
+              items: {type: object, required: [D, Wo], additionalProperties: false,
+                      properties: {D: {type: number}, Wo: {type: number}, n: {type: array, items: {type: integer, minimum: 16}},
+                                   dt_factors: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}},
+                                   beats: {type: number, exclusiveMinimum: 0}, statistics: {type: string, enum: [auto, batch]}}}}
       n: {type: array, items: {type: integer, minimum: 16}, default: [64, 128, 256], description: grid sizes}
       dt_factors: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 1}, default: [1.0, 0.5, 0.25], description: fractions of the auto step at the default N}
       beats: {type: number, exclusiveMinimum: 0, default: 3, description: fixed number of beats of every refinement run}
@@ -69,6 +95,8 @@ properties:
       fhn_dt: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 0.05, 0.025, 0.0125], description: FHN time steps}
       threads: {type: integer, minimum: 1, default: 2, description: "threads of one convergence run with N >= threads_from_n (grid.threads; Snakemake caps it at --cores)"}
       threads_from_n: {type: integer, minimum: 16, default: 256, description: smallest N whose convergence runs use several threads}
+      fine_n: {type: array, items: {type: integer, minimum: 16}, default: [512], description: "extra grid sizes of the opt-in target convergence_fine (N path of the cases with Wo <= fine_max_wo)"}
+      fine_max_wo: {type: number, exclusiveMinimum: 0, default: 1.0, description: largest Wo of the cases refined by convergence_fine}
   stability:
     type: object
     description: Stiff and extreme cases (snakemake stability).
@@ -90,6 +118,16 @@ properties:
         properties:
           n: {type: array, items: {type: integer, minimum: 16}, default: [64, 128], description: grid sizes}
           layout: {type: array, items: {type: string, enum: [staggered, collocated]}, default: [staggered, collocated], description: grid layouts}
+  regime_map:
+    type: object
+    description: "The bifurcation map (snakemake regime_map, its own target): D × Wo at one stiffness, run files shared with the sweeps."
+    default: {}
+    additionalProperties: false
+    properties:
+      D: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0, 17.8, 31.6, 56.2, 100.0, 178.0, 316.0, 562.0, 1000.0], description: FHN diffusivities (log grid)}
+      Wo: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [0.3, 1.0, 3.0], description: Womersley numbers}
+      stiffness: {type: number, exclusiveMinimum: 0, default: 1.0, description: stiffness multiplier}
+      electro_D: {type: array, items: {type: number, exclusiveMinimum: 0}, default: [], description: "extra D values of the cable-alone electrophysiology table (cheap: milliseconds to seconds each)"}
   report:
     type: object
     description: Contents of results/report.md.

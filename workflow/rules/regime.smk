@@ -1,0 +1,33 @@
+# The bifurcation map (`snakemake regime_map`): its own target, sharing run files with the sweeps.
+REGIME = config.get("regime_map", {})
+REGIME_RUNS = sorted({run_path(D, Wo, REGIME.get("stiffness", 1.0)) for D in REGIME.get("D", [])
+                      for Wo in REGIME.get("Wo", [])})
+REGIME_OUT = ["results/tables/regime_map.csv", "results/tables/regime_transitions.csv",
+              "results/tables/regime_electro.csv", "results/regime_map.md",
+              *figure_files("regime_map_lines"), *figure_files("regime_map_grid"), *figure_files("regime_map_electro")]
+
+
+rule regime_map:
+    input:
+        REGIME_OUT,
+
+
+rule regime_map_table:
+    input:
+        runs=REGIME_RUNS,
+        convergence=CONV_OUT[0],
+    output:
+        REGIME_OUT,
+    log:
+        "results/logs/regime_map.log",
+    params:
+        n_default=N_DEFAULT,
+        electro_D=REGIME.get("electro_D", []),
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=4000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/regime_map.py"
