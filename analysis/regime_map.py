@@ -74,10 +74,9 @@ def section(df, tr, electro=None, d_reach=None):
            "the nearest points whose sign is resolved (|U*| > error); without a resolved sign change, the crossing "
            "of half the D = 100 value. Sharp: one neighbouring pair differs beyond both errors and carries ≥ "
            f"{SHARP_SHARE:.0%} of the curve's range.", ""]
-    if d_reach is not None:
-        out.append(f"D_reach (the pulse first reaches the far end of the section within one beat, cable alone): "
-                   f"{_interval(*d_reach)}.")
-        out.append("")
+    out += ["D_reach (the pulse first reaches the far end of the section within one beat, cable alone): "
+            + (_interval(*d_reach) if d_reach is not None else "not bracketed by the electrophysiology D grid") + ".",
+            ""]
     for r in tr.itertuples():
         g = df[df.Wo == r.Wo].sort_values("D")
         unresolved = int((g.sign_resolved == 0).sum())

@@ -100,3 +100,25 @@ def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):
     sims = [l for l in p.stdout.splitlines() if l.strip().startswith("rule simulate")]
     assert len(sims) == 1, p.stdout          # only the new stiffness point is simulated
     assert "stiffness~2.0" in p.stdout
+
+
+def test_smoke_regime_map_target_and_its_report_section(smoke):
+    """`snakemake regime_map` adds only the map's new points (D = 1, 10 at Wo = 1; D = 100 is shared with the
+    sweep), writes its tables, figures and section; the next `snakemake` puts the section into the report."""
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    dry = smk("-n", "regime_map", "-d", str(smoke), *cfg)
+    assert dry.returncode == 0, dry.stderr
+    sims = [l for l in dry.stdout.splitlines() if l.strip().startswith("rule simulate")]
+    assert len(sims) == 2, dry.stdout
+    p = smk("regime_map", "--cores", "2", "-d", str(smoke), *cfg)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    res = smoke / "results"
+    t = pd.read_csv(res / "tables" / "regime_map.csv")
+    assert sorted(t.D) == [1.0, 10.0, 100.0] and np.isfinite(t.resolution_error).all()
+    e = pd.read_csv(res / "tables" / "regime_electro.csv")
+    assert e.pulse_speed.is_monotonic_increasing and set(e.D) >= {1.0, 10.0, 100.0, 3.16}
+    for n in ("regime_map_lines", "regime_map_grid", "regime_map_electro"):
+        assert (res / "figures" / f"{n}.png").stat().st_size > 1000
+    p = smk("--cores", "2", "-d", str(smoke), *cfg)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "## Where the bifurcation is" in (res / "report.md").read_text()
