@@ -104,10 +104,18 @@ def resolution(sim, d, nu, frequency):
             "stokes_layer_cells": math.sqrt(2 * nu / (2 * math.pi * frequency)) / h}
 
 
-def perturb(X, points, p, h):
-    """A second realisation: displace `points` by amplitude·h·N(0, 1) per coordinate (seeded)."""
-    if p["amplitude"] > 0:
-        X[points] += p["amplitude"] * h * np.random.default_rng(p["seed"]).standard_normal((len(points), 2))
+def perturb(X, walls, p, h, modes=3):
+    """A second realisation: bend each flexible wall (points ordered along it, ends tethered) by a smooth
+    normal (y) displacement amplitude·h·Σ_k a_k sin(kπ s), k = 1..modes, a_k ~ N(0, 1/modes), seeded: a
+    perturbation of the state, not grid-scale noise that would strain the springs."""
+    if p["amplitude"] <= 0:
+        return
+    rng = np.random.default_rng(p["seed"])
+    for g in walls:
+        x = X[g, 0]
+        s = (x - x.min()) / (x.max() - x.min())
+        a = rng.standard_normal(modes) / math.sqrt(modes)
+        X[g, 1] += p["amplitude"] * h * np.sin(np.pi * np.outer(s, np.arange(1, modes + 1))) @ a
 
 
 def regions(rec, brec, driver, pm, d, k_station, period, t_end):
@@ -215,7 +223,7 @@ def build(cfg):
     forces.append(muscles)
     model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver])
     kid, h = model.kid, grid.h
-    perturb(model.X, np.concatenate([fo, fi]), sc["perturbation"], h)
+    perturb(model.X, (fo, fi), sc["perturbation"], h)
     sec = np.ascontiguousarray(geo.section)
     Usec = np.zeros_like(sec)
     outer, inner = idx["outer"], idx["inner"]
