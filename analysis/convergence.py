@@ -11,6 +11,7 @@ import xarray as xr
 from solver.fhn import auto_dx
 
 PHASES = 400
+MAX_ORDER = 4.0      # an observed order above this (or <= 0) is not trusted for Richardson extrapolation
 
 
 def last_beat(path):
@@ -36,8 +37,8 @@ def richardson(values, ratio=2.0):
     if len(values) < 3:
         return math.nan, values[-1]
     a, b, c = values[-3:]
-    if (b - c) == 0 or (a - b) / (b - c) <= 0:
-        return math.nan, c
+    if (b - c) == 0 or not 1.0 < (a - b) / (b - c) <= ratio**MAX_ORDER:
+        return math.nan, c           # not in the asymptotic range: no extrapolation, the finest value stands
     p = math.log(abs((a - b) / (b - c))) / math.log(ratio)
     return p, c + (c - b) / (ratio**p - 1)
 

@@ -42,7 +42,8 @@ def resolution_error(D, Wo, cases):
 
 def attach(df, conv=None, n_default=128):
     """Add resolution_error, resolution_case, error_u_star (= resolution_error + ci95_u_star) and, where the
-    table has a replicate, reproducible: 1 if the two 95 % intervals overlap, 0 if not, -1 with one realisation."""
+    table has a replicate, reproducible: 1 if the two 95 % intervals overlap, 0 if not, -1 with one realisation
+    (or an interval unknown)."""
     df = df.copy()
     cases = case_errors(conv, n_default) if conv is not None and len(conv) else pd.DataFrame()
     res = [resolution_error(r.D, r.Wo, cases) if len(cases) else (math.nan, "none (no convergence study)")
@@ -52,8 +53,8 @@ def attach(df, conv=None, n_default=128):
     df["error_u_star"] = df.resolution_error + df.ci95_u_star
     if "replicate_mean_u_star" in df:
         gap = (df.mean_u_star - df.replicate_mean_u_star).abs()
-        df["reproducible"] = np.where(df.replicate_mean_u_star.isna(), -1,
-                                      (gap <= df.ci95_u_star + df.replicate_ci95_u_star).astype(int))
+        known = df[["mean_u_star", "ci95_u_star", "replicate_mean_u_star", "replicate_ci95_u_star"]].notna().all(axis=1)
+        df["reproducible"] = np.where(known, (gap <= df.ci95_u_star + df.replicate_ci95_u_star).astype(int), -1)
     else:
         df["reproducible"] = -1
     return df

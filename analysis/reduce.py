@@ -75,9 +75,10 @@ def run_row(path):
         row["stop_reason"], row["stat_method"] = a["stop_reason"], a.get("stat_method", "")
         t, u = ds.time.values, ds.u_star.values
         n, first = int(a["beats_used"]), int(a.get("mean_first_beat", max(int(a["beats_used"]) - 1, 0)))
-        sel = (t > first + 1e-12) & (t <= n + 1e-12) if n >= 1 else t > 0
-        wave = phase_average(t[sel], u[sel], PHASES) if sel.sum() > 1 else np.full(PHASES, np.nan)
-        row.update({"hf_power_fraction": hf_power_fraction(u[sel], t[sel], HARMONIC),
+        T = 1.0 / cfg["scene"].get("frequency", 1.0)
+        sel = (t > (first + 1e-9) * T) & (t <= (n + 1e-9) * T) if n >= 1 else t > 0
+        wave = phase_average(t[sel], u[sel], PHASES, T) if sel.sum() > 1 else np.full(PHASES, np.nan)
+        row.update({"hf_power_fraction": hf_power_fraction(u[sel], t[sel], HARMONIC, T),
                     "forward_peaks": count_peaks(wave), "backward_peaks": count_peaks(-wave),
                     "backflow_fraction": backflow_fraction(u[sel])})
     return row, wave

@@ -46,7 +46,7 @@ def transition(g, ref_D=100.0):
     span = np.nanmax(m) - np.nanmin(m) if len(m) else math.nan
     jumps = [(abs(m[k + 1] - m[k]), D[k], D[k + 1]) for k in range(len(D) - 1)
              if np.isfinite(e[k] + e[k + 1]) and abs(m[k + 1] - m[k]) > e[k] + e[k + 1]]
-    big = [j for j in jumps if j[0] >= SHARP_SHARE * span]
+    big = [j for j in jumps if j[0] >= SHARP_SHARE * span and br and br[0][0] <= j[1] and j[2] <= br[0][1]]
     if br and big:
         j = max(big)
         out.update(sharp=1, jump=j[0], jump_D_lo=j[1], jump_D_hi=j[2])

@@ -194,9 +194,10 @@ def stimulus(df, stim_csv=None):
                               "threshold_duration", "duration_margin", "peak_v_pacemaker"]), "",
                 f"The paper's stimulus fires at {int(st.fires.sum())} of {len(st)} D values, with an amplitude margin "
                 f"of {st.amplitude_margin.min():.2g}–{st.amplitude_margin.max():.2g}× and a duration margin of "
-                f"{st.duration_margin.min():.2g}–{st.duration_margin.max():.2g}× (smallest at D = "
-                f"{st.D[st.amplitude_margin.idxmin()]:g}); it is kept for that reliability, and its cost, the "
-                "pacemaker squeeze at v ≈ 1.3, is measured above.", ""]
+                f"{st.duration_margin.min():.2g}–{st.duration_margin.max():.2g}×"
+                + (f" (smallest at D = {st.D[st.amplitude_margin.idxmin()]:g})" if st.amplitude_margin.notna().any()
+                   else "") + "; it is kept for that reliability, and its cost, the pacemaker squeeze at v ≈ 1.3, "
+                "is measured above.", ""]
     return out
 
 

@@ -26,7 +26,9 @@ def count_peaks(w, prominence=0.1):
     """Peaks of the periodic waveform w that are positive and rise >= prominence × (max − min) above the
     deeper of the two minima separating them from the neighbouring higher peaks (topographic prominence)."""
     w = np.asarray(w, float)
-    if not np.isfinite(w).all() or w.max() <= 0:
+    if not np.isfinite(w).all():
+        return np.nan
+    if w.max() <= 0:
         return 0
     w = np.roll(w, -int(np.argmin(w)))             # start at the global minimum: no peak straddles the ends
     w = np.append(w, w[0])

@@ -1,4 +1,6 @@
 """One run: config -> scene -> dt policy -> Simulation -> NetCDF (atomic). Used by the CLI and the workflow."""
+import hashlib
+import json
 import logging
 import math
 import time
@@ -33,7 +35,8 @@ def prepare(cfg, out=None):
         dt = t_end / n_steps
     if hasattr(m, "set_dt"):
         m.set_dt(dt)
-    ckpt = Checkpoint(out + ".ckpt.npz") if out else None
+    tag = hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest()
+    ckpt = Checkpoint(out + ".ckpt.npz", tag) if out else None
     sim = Simulation(m, dt, n_steps, scene.recorders, scene.stop_rules, binding=binding,
                      log_every=cfg["time"]["log_every"], checkpoint=ckpt,
                      checkpoint_every=cfg["time"]["checkpoint_every"], label=cfg["scene"]["type"],

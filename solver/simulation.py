@@ -130,13 +130,15 @@ class Simulation:
 
 
 class Checkpoint:
-    """Model + simulation state in one .npz, written atomically next to the output."""
+    """Model + simulation state in one .npz, written atomically next to the output. `tag` identifies the run
+    (config and state format): a checkpoint with another tag (or none: an older format) is not resumed."""
+    FORMAT = 2
 
-    def __init__(self, path):
-        self.path = path
+    def __init__(self, path, tag=""):
+        self.path, self.tag = path, f"format {self.FORMAT}; {tag}"
 
     def save(self, sim):
-        state = {**sim.model.state(), **sim.state()}
+        state = {**sim.model.state(), **sim.state(), "checkpoint_tag": np.array(self.tag)}
         tmp = self.path + f".tmp-{os.getpid()}.npz"
         np.savez(tmp, **state)
         os.replace(tmp, self.path)
@@ -146,11 +148,17 @@ class Checkpoint:
         return os.path.exists(self.path)
 
     def load(self, sim):
+        """Resume from the checkpoint; False (state untouched) if it belongs to another config or format."""
         with np.load(self.path, allow_pickle=False) as z:
             s = {k: z[k] for k in z.files}
+        if str(s.get("checkpoint_tag", "")) != self.tag:
+            log.warning("checkpoint %s was written by another config or solver version: starting from t = 0",
+                        self.path)
+            return False
         sim.model.load_state(s)
         sim.load_state(s)
         log.info("resumed from %s at step %d (t = %.5g)", self.path, sim.model.steps, sim.model.t)
+        return True
 
     def remove(self):
         if os.path.exists(self.path):

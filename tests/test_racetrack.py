@@ -117,6 +117,24 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert not ckpt.exists()
 
 
+def test_checkpoint_of_another_config_is_not_resumed(tmp_path):
+    """A checkpoint left by a different config (or an older state format) must not be resumed: the run
+    starts from t = 0 and equals the uninterrupted one."""
+    from solver.config import resolve
+    from solver.run import prepare
+    short = resolve({**BASE, "time": {"t_end": 0.05}})
+    other = resolve({**BASE, "scene": {**BASE["scene"], "D": 1.0}, "time": {"t_end": 0.05}})
+    out = str(tmp_path / "x.nc")
+    scene, sim = prepare(other, out)
+    for _ in range(50):
+        sim.model.step(sim.dt)
+    sim.checkpoint.save(sim)
+    scene, sim = prepare(short, out)
+    assert sim.checkpoint.exists() and not sim.checkpoint.load(sim) and sim.model.steps == 0
+    scene, sim = prepare(other, out)
+    assert sim.checkpoint.load(sim) and sim.model.steps == 50
+
+
 def test_deterministic(run_cli, tmp_path):
     p1, o1 = run_cli(BASE, name="a.nc")
     p2, o2 = run_cli(BASE, name="b.nc")

@@ -57,8 +57,9 @@ def batch_means(x, batches=5):
     AR(1) beat means of lag-1 correlation 0 / 0.3 / 0.6 / 0.8 (tests/test_statistics.py). Returns (mean,
     half_width, batch size, batches)."""
     x = np.asarray(x, float)
-    b = max(1, len(x) // batches)
-    y = x[len(x) % b:].reshape(-1, b).mean(axis=1) if len(x) >= b else x
+    nb = min(batches, len(x))
+    b = max(1, len(x) // max(nb, 1))
+    y = x[len(x) - nb * b:].reshape(nb, b).mean(axis=1) if nb else x
     if len(y) < 2:
         return float(y.mean()), math.nan, b, len(y)
     return float(y.mean()), t975(len(y) - 1) * float(y.std(ddof=1)) / math.sqrt(len(y)), b, len(y)

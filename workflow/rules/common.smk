@@ -65,6 +65,6 @@ def conv_case(conv, case, n_default):
     levels = sorted({(n, fmt(1.0)) for n in case.get("n", conv.get("n", [64, 128, 256]))}
                     | {(n_default, fmt(f)) for f in case.get("dt_factors", conv.get("dt_factors", [1.0, 0.5, 0.25]))})
     keys = {"time.t_end": beats, "scene.beats.min": int(math.ceil(beats)), "scene.beats.average": 1}
-    if case.get("statistics"):
-        keys["scene.beats.statistics"] = case["statistics"]
+    if case.get("statistics", conv.get("statistics")):
+        keys["scene.beats.statistics"] = case.get("statistics", conv.get("statistics"))
     return {"levels": levels, "keys": keys, "beats": beats}

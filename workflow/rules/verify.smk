@@ -2,8 +2,10 @@
 CONV = config.get("convergence", {})
 STAB = config.get("stability", {})
 N_DEFAULT = config["base"].get("grid", {}).get("n", 128)
-CONV_CASES = {(fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT)
-              for c in CONV.get("cases", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}])}
+CONV_CASE_LIST = CONV.get("cases", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}])
+CONV_CASES = {(fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT) for c in CONV_CASE_LIST}
+if len(CONV_CASES) < len(CONV_CASE_LIST):
+    raise ValueError("convergence.cases: two cases with the same (D, Wo); merge them into one")
 CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for (D, Wo), c in CONV_CASES.items()
              for n, s in c["levels"]]
 STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
