@@ -51,6 +51,10 @@ def block(df, report):
     if claims:
         out += ["The paper's claims as computed by `analysis/claims.py` (report section *The paper's claims, "
                 "decided from the data*):", "", claims, ""]
+    regime = section(report, "Where the bifurcation is (`snakemake regime_map`)")
+    if regime:
+        keep = [l for l in regime.splitlines() if l.startswith("- Wo") or l.startswith("D_reach")]
+        out += ["The bifurcation map (report section *Where the bifurcation is*, `snakemake regime_map`):", ""] + keep + [""]
     stats = section(report, "Statistics where the flow is not periodic")
     last = [l for l in stats.splitlines() if "replicated points" in l]
     out += last + ([""] if last else []) + [END]
