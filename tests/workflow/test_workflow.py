@@ -71,7 +71,9 @@ def test_smoke_table_and_figures(smoke):
     base = df[df.variant == "base"]
     replicated = base[base.Wo >= 10.0]           # the second realisations are folded into their base rows
     assert len(replicated) == 2 and replicated.replicate_mean_u_star.notna().all()
-    assert set(replicated.reproducible) <= {0, 1} and (base[base.Wo < 10].reproducible == -1).all()
+    assert (replicated.replicate_mean_u_star != replicated.mean_u_star).all()   # a different realisation
+    assert set(replicated.reproducible) == {-1}       # 0.1 beat: no interval, so agreement is not decided
+    assert (base[base.Wo < 10].reproducible == -1).all()
     assert (base[base.Wo >= 10].resolution_case == "D=100, Wo=10").all()   # the Wo = 10 convergence case
     assert (base[base.Wo < 10].resolution_case == "D=100, Wo=1").all()
     names = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
