@@ -12,7 +12,7 @@ def lines(df, tr, outputs):
         err = np.where(np.isfinite(g.error_u_star), g.error_u_star, g.ci95_u_star.fillna(0))
         ax.errorbar(g.D, g.mean_u_star, yerr=err, marker="o", ms=4, capsize=2, color=f"C{k}", label=f"Wo = {Wo:g}")
         bad = g[g.sign_resolved == 0]
-        ax.plot(bad.D, bad.mean_u_star, "o", mfc="white", color=f"C{k}", ms=4)
+        ax.plot(bad.D, bad.mean_u_star, "o", mfc="white", color=f"C{k}", ms=4, zorder=5)
         t = tr[tr.Wo == Wo]
         if len(t) and np.isfinite(t.D_lo.iloc[0]):
             ax.axvspan(t.D_lo.iloc[0], t.D_hi.iloc[0], color=f"C{k}", alpha=0.12)
