@@ -94,6 +94,12 @@ def verification(paths):
                 "![work precision](figures/work_precision.png)", "", "Rule `convergence_table`.", "",
                 md_table(df, ["case", "path", "level", "N", "dt", "threads", "wall_time_s", "seconds_per_beat", "mean_u_star",
                               "err_mean_vs_richardson", "rel_l2_ustar_vs_finest", "observed_order"]), ""]
+        fine = paths.get("convergence_fine")
+        if fine and os.path.exists(fine):
+            out += ["N = 512 added to the Wo = 1 cases (`snakemake convergence_fine`, opt-in):", "",
+                    md_table(pd.read_csv(fine), ["case", "N", "dt", "wall_time_s", "seconds_per_beat", "mean_u_star",
+                                                 "err_mean_vs_finest", "err_mean_vs_richardson", "observed_order",
+                                                 "richardson_mean"]), ""]
         fhn = paths.get("convergence_fhn")
         if fhn and os.path.exists(fhn):
             out += ["![work precision FHN](figures/work_precision_fhn.png)", "",

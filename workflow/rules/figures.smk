@@ -108,6 +108,8 @@ rule report:
         stimulus="results/tables/stimulus.csv",
         figures=FIGURES,
         regime_map=lambda wc: ["results/regime_map.md"] if os.path.exists("results/regime_map.md") else [],
+        fine=lambda wc: ([p for p in ["results/tables/convergence_fine.csv"] if os.path.exists(p)]
+                         if VERIFICATION_FOR_REPORT else []),
         verification=VERIFICATION_FOR_REPORT,
     output:
         "results/report.md",
