@@ -58,7 +58,7 @@ SCHEMA = {
                        "or only those outside it (the propagated wave)", choices=["all", "pacemaker", "wave"]),
     },
     "perturbation": {
-        "amplitude": Spec("number", 0.0, "random initial displacement of the flexible wall points, in grid cells h "
+        "amplitude": Spec("number", 0.0, "amplitude of a smooth random bend (3 sine modes) of each flexible wall, in grid cells h "
                           "(a second realisation of the same run)", lo=0, hi=0.5),
         "seed": Spec("integer", 0, "seed of the initial displacement", lo=0),
     },

@@ -47,7 +47,7 @@ properties:
         description: the replicate's initial perturbation
         additionalProperties: false
         properties:
-          amplitude: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "random displacement of the flexible wall points, grid cells"}
+          amplitude: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "amplitude of the smooth seeded bend of each flexible wall, grid cells"}
           seed: {type: integer, minimum: 0, default: 1, description: random seed}
   stimulus:
     type: object
