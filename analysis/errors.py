@@ -40,6 +40,16 @@ def resolution_error(D, Wo, cases):
     return float(best.error), best.case
 
 
+def with_fine(conv, fine):
+    """The convergence table with the N path of every case in `fine` (the opt-in N = 512 table) replaced by the
+    longer sequence there, so the errors use the finest data available."""
+    if fine is None or not len(fine):
+        return conv
+    fine = fine.assign(path="N")
+    keep = conv[~((conv.path == "N") & conv.case.isin(set(fine.case)))]
+    return pd.concat([keep, fine[[c for c in fine.columns if c in conv.columns]]], ignore_index=True)
+
+
 def attach(df, conv=None, n_default=128):
     """Add resolution_error, resolution_case, error_u_star (= resolution_error + ci95_u_star) and, where the
     table has a replicate, reproducible: 1 if the two 95 % intervals overlap, 0 if not, -1 with one realisation

@@ -84,7 +84,7 @@ def run_row(path):
     return row, wave
 
 
-def reduce(runs, csv_path, nc_path, convergence=None, n_default=128):
+def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence_fine=None):
     """Rows of every run (base and variants), the replicates folded into their base rows, errors attached;
     the CSV has every row, the combined NetCDF the base rows on D × Wo × stiffness."""
     rows, waves = zip(*[run_row(p) for p in runs])
@@ -97,6 +97,8 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128):
     for col, src in (("replicate_mean_u_star", "mean_u_star"), ("replicate_ci95_u_star", "ci95_u_star")):
         df[col] = [rep[src].get(k, np.nan) if b else np.nan for k, b in zip(key, base)]
     conv = pd.read_csv(convergence) if convergence and os.path.exists(convergence) else None
+    if conv is not None and convergence_fine and os.path.exists(convergence_fine):
+        conv = errors.with_fine(conv, pd.read_csv(convergence_fine))
     df = errors.attach(df, conv, n_default)
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
     tmp = csv_path + ".tmp"

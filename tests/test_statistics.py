@@ -96,3 +96,19 @@ def test_attach_errors_and_reproducibility():
     assert list(out.reproducible) == [-1, 1, 0]
     assert out.error_u_star.iloc[0] == pytest.approx(0.016 + 0.002)
     assert out.error_u_star.iloc[1] == pytest.approx(0.3 + 0.1)
+
+
+def test_the_finest_convergence_data_replace_the_n_path():
+    """With the opt-in N = 512 table, a case's error comes from 128/256/512 (here converging at order 2 towards
+    0.13: error of N = 128 = its distance to the Richardson limit), the dt path and other cases unchanged."""
+    from analysis.convergence import richardson
+    from analysis.errors import with_fine
+    means = [0.13 - 0.016, 0.13 - 0.004, 0.13 - 0.001]
+    p, lim = richardson(means)
+    fine = pd.DataFrame({"case": "D=100, Wo=1", "level": [128, 256, 512], "N": [128, 256, 512],
+                         "mean_u_star": means, "err_mean_vs_richardson": [abs(m - lim) for m in means]})
+    cases = case_errors(with_fine(conv_table(), fine), 128)
+    assert p == pytest.approx(2.0) and lim == pytest.approx(0.13)
+    row = cases.set_index("case").loc["D=100, Wo=1"]
+    assert row.error == pytest.approx(0.016 + 0.006) and row.levels == "N=128/256/512"
+    assert cases.set_index("case").loc["D=0.1, Wo=1"].error == pytest.approx(0.02 + 0.001)   # unchanged

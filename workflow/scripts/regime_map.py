@@ -9,7 +9,9 @@ from analysis.figures import regime_map as fig
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 out = snakemake.output
-df = regime_map.table(list(snakemake.input.runs), snakemake.input.convergence, snakemake.params.n_default)
+fine = list(snakemake.input.fine)
+df = regime_map.table(list(snakemake.input.runs), snakemake.input.convergence, snakemake.params.n_default,
+                      fine[0] if fine else None)
 tr = regime_map.transitions(df)
 D_e = sorted(set(map(float, snakemake.params.electro_D)) | set(df.D))
 el = electro_map.table(D_e)
