@@ -1,6 +1,7 @@
 """The error of every tabulated mean: the resolution error of the nearest convergence case, the statistical
 95 % interval of the run, and the agreement of two realisations where there are two."""
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -48,6 +49,14 @@ def with_fine(conv, fine):
     fine = fine.assign(path="N")
     keep = conv[~((conv.path == "N") & conv.case.isin(set(fine.case)))]
     return pd.concat([keep, fine[[c for c in fine.columns if c in conv.columns]]], ignore_index=True)
+
+
+def load_convergence(convergence_csv=None, fine_csv=None):
+    """The convergence table (None without one), with the opt-in N = 512 table folded in when given."""
+    if not convergence_csv or not os.path.exists(convergence_csv):
+        return None
+    conv = pd.read_csv(convergence_csv)
+    return with_fine(conv, pd.read_csv(fine_csv)) if fine_csv and os.path.exists(fine_csv) else conv
 
 
 def attach(df, conv=None, n_default=128):

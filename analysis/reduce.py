@@ -96,10 +96,7 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     base = df.variant == "base"
     for col, src in (("replicate_mean_u_star", "mean_u_star"), ("replicate_ci95_u_star", "ci95_u_star")):
         df[col] = [rep[src].get(k, np.nan) if b else np.nan for k, b in zip(key, base)]
-    conv = pd.read_csv(convergence) if convergence and os.path.exists(convergence) else None
-    if conv is not None and convergence_fine and os.path.exists(convergence_fine):
-        conv = errors.with_fine(conv, pd.read_csv(convergence_fine))
-    df = errors.attach(df, conv, n_default)
+    df = errors.attach(df, errors.load_convergence(convergence, convergence_fine), n_default)
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
     tmp = csv_path + ".tmp"
     df.to_csv(tmp, index=False)

@@ -16,10 +16,7 @@ SHARP_SHARE = 0.5      # a jump is "sharp" if one neighbouring pair differs beyo
 def table(runs, convergence_csv=None, n_default=128, fine_csv=None):
     """Rows of the map's runs with resolution and statistical errors attached."""
     df = pd.DataFrame([run_row(p)[0] for p in runs]).sort_values(["Wo", "D"]).reset_index(drop=True)
-    conv = pd.read_csv(convergence_csv) if convergence_csv else None
-    if conv is not None and fine_csv:
-        conv = errors.with_fine(conv, pd.read_csv(fine_csv))
-    out = errors.attach(df, conv, n_default)
+    out = errors.attach(df, errors.load_convergence(convergence_csv, fine_csv), n_default)
     out["sign_resolved"] = (out.mean_u_star.abs() > out.error_u_star).astype(int)
     return out
 

@@ -169,6 +169,17 @@ def averaged_stiffness(v, ptr, idx, w, k_m, out):
         out[k] = k_m * acc
 
 
+@njit(cache=True)
+def accumulate(k, active, dt, impulse, peak):
+    """In place, per station: k *= active (when given), impulse += k·Δt, peak = max(peak, k)."""
+    for i in range(k.shape[0]):
+        if active.shape[0]:
+            k[i] *= active[i]
+        impulse[i] += k[i] * dt
+        if k[i] > peak[i]:
+            peak[i] = k[i]
+
+
 ACTIVATIONS = ("point", "average")
 
 
@@ -176,7 +187,7 @@ class MuscleDriver:
     """Driver (called by IBModel before the forces each step): one cable step per fluid step with
     dt_f = dt·F/T, then springs.stiffness = k_m·a with a = max(v,0)⁴ of v interpolated (linearly) to the muscle
     stations (`activation='point'`) or the cable average of max(v,0)⁴ over each station's stretch ('average',
-    converges with the grid). `active` (optional 0/1 per station) switches muscles off. `impulse_station`
+    converges with the grid). `active` (0/1 per station; none: all) switches muscles off. `impulse_station`
     accumulates k_e,k·Δt per station (the muscle impulse), `peak_stiffness` the largest k_e,k so far."""
 
     def __init__(self, cable, springs, station_s, k_m, period, activation="average", active=None):
@@ -184,7 +195,7 @@ class MuscleDriver:
             raise ValueError(f"muscle activation {activation!r}: choose one of {ACTIVATIONS}")
         self.cable, self.springs, self.k_m, self.period = cable, springs, float(k_m), float(period)
         self.activation = activation
-        self.active = None if active is None else np.asarray(active, float)
+        self.active = np.zeros(0) if active is None else np.asarray(active, float)
         self._csr = stretch_weights(station_s, cable)
         s = np.clip(np.asarray(station_s, float), cable.s[0], cable.s[-1])
         self.inside = (np.asarray(station_s) >= 0) & (np.asarray(station_s) <= cable.length)
@@ -217,10 +228,7 @@ class MuscleDriver:
             averaged_stiffness(self.cable.v, *self._csr, self.k_m, k)
         else:
             muscle_stiffness(self.station_v(), self.k_m, out=k)
-        if self.active is not None:
-            k *= self.active
-        self.impulse_station += k * dt
-        np.maximum(self.peak_stiffness, k, out=self.peak_stiffness)
+        accumulate(k, self.active, dt, self.impulse_station, self.peak_stiffness)
 
     def state(self):
         return {**self.cable.state(), "impulse": self.impulse_station.copy(), "peak": self.peak_stiffness.copy()}

@@ -58,6 +58,11 @@ def membrane_config(n):
             "grid": {"n": n}, "fluid": {"mu": 0.01}, "time": {"t_end": 1.5}, "output": {"every": 50}}
 
 
+def existing(*paths):
+    """The paths that exist now: optional inputs produced by opt-in targets (regime_map, convergence_fine)."""
+    return [p for p in paths if os.path.exists(p)]
+
+
 def conv_case(conv, case, n_default):
     """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n,
     dt_factors, beats and statistics replace the global ones)."""

@@ -107,9 +107,8 @@ rule report:
         table="results/tables/mean_velocity.csv",
         stimulus="results/tables/stimulus.csv",
         figures=FIGURES,
-        regime_map=lambda wc: ["results/regime_map.md"] if os.path.exists("results/regime_map.md") else [],
-        fine=lambda wc: ([p for p in ["results/tables/convergence_fine.csv"] if os.path.exists(p)]
-                         if VERIFICATION_FOR_REPORT else []),
+        regime_map=lambda wc: existing("results/regime_map.md"),
+        fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
         verification=VERIFICATION_FOR_REPORT,
     output:
         "results/report.md",

@@ -6,8 +6,7 @@ rule reduce:
         runs=RUNS,
         variants=VARIANT_RUNS,
         convergence=CONV_OUT[:1] if VERIFICATION_FOR_REPORT else [],
-        fine=lambda wc: ([p for p in ["results/tables/convergence_fine.csv"] if os.path.exists(p)]
-                         if VERIFICATION_FOR_REPORT else []),
+        fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
     output:
         csv="results/tables/mean_velocity.csv",
         nc="results/tables/combined.nc",

@@ -16,7 +16,7 @@ rule regime_map_table:
     input:
         runs=REGIME_RUNS,
         convergence=CONV_OUT[0],
-        fine=lambda wc: [p for p in ["results/tables/convergence_fine.csv"] if os.path.exists(p)],
+        fine=lambda wc: existing(FINE_TABLE),
     output:
         REGIME_OUT,
     log:

@@ -30,6 +30,7 @@ VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config.get("report", {}).get("v
 
 
 FINE_N = CONV.get("fine_n", [512])
+FINE_TABLE = "results/tables/convergence_fine.csv"
 FINE_CASES = [(D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV.get("fine_max_wo", 1.0)]
 FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" for D, Wo in FINE_CASES
              for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
@@ -42,14 +43,14 @@ rule convergence:
 
 rule convergence_fine:
     input:
-        "results/tables/convergence_fine.csv",
+        FINE_TABLE,
 
 
 rule convergence_fine_table:
     input:
         FINE_RUNS,
     output:
-        "results/tables/convergence_fine.csv",
+        FINE_TABLE,
     log:
         "results/logs/convergence/fine_table.log",
     threads: 1
