@@ -49,13 +49,8 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im, ip):
-    uc = u[j, i]
-    ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
-    vc = v[j, i]
-    vn, vs, ve, vw = v[jp, i], v[jm, i], v[j, ip], v[j, im]
-    vse = v[jm, ip]
-    unw = u[jp, im]
+def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
+    """(N_x, N_y) at one MAC node from its 12 neighbours."""
     # u-momentum at ((i+½)h, jh): advective form + divergence form (cell-centre and corner averages)
     vt = 0.5 * (vc + ve)
     vb = 0.5 * (vs + vse)
@@ -71,80 +66,104 @@ def _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, im,
     vcN = 0.5 * (vc + vn)
     vcS = 0.5 * (vs + vc)
     div = (vcN * vcN - vcS * vcS) + (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
-    ny = c2 * adv + c1 * div
-    _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny)
-    return max(abs(uc), abs(vc))
+    return nx, c2 * adv + c1 * div
 
 
 @njit(cache=True, fastmath=True, nogil=True)
 def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
-    N = ½[(u·∇)u + ∇·(uu)] with second-order averages, rows j0 ≤ j < j1; rowmax as in advection_rhs."""
+    N = ½[(u·∇)u + ∇·(uu)] with second-order averages, rows j0 ≤ j < j1; rowmax as in advection_rhs.
+    Row views, the periodic columns apart, the force and the max in their own passes."""
     n = u.shape[0]
     c2 = 0.5 / (2.0 * h)
     c1 = 0.5 / h
     for j in range(j0, j1):
         jm = j - 1 if j > 0 else n - 1
         jp = j + 1 if j < n - 1 else 0
-        m = _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, 0, n - 1, 1)
+        u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
         for i in range(1, n - 1):
-            m = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, i, i - 1, i + 1))
-        rowmax[j] = max(m, _adv_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, c2, c1, j, jm, jp, n - 1, n - 2, 0))
+            nx, ny = _adv_mac(u0[i], u0[i + 1], u0[i - 1], uN[i], uS[i], v0[i], vN[i], vS[i], v0[i + 1],
+                              v0[i - 1], vS[i + 1], uN[i - 1], c2, c1)
+            rxj[i] = -nx
+            ryj[i] = -ny
+        for i in (0, n - 1):
+            ip = i + 1 if i < n - 1 else 0
+            im = i - 1 if i > 0 else n - 1
+            nx, ny = _adv_mac(u0[i], u0[ip], u0[im], uN[i], uS[i], v0[i], vN[i], vS[i], v0[ip], v0[im],
+                              vS[ip], uN[im], c2, c1)
+            rxj[i] = -nx
+            ryj[i] = -ny
+        if has_force:
+            fxj, fyj = fx[j], fy[j]
+            for i in range(n):
+                rxj[i] += fxj[i] * inv_rho
+                ryj[i] += fyj[i] * inv_rho
+        m = 0.0
+        for i in range(n):
+            m = max(m, abs(u0[i]), abs(v0[i]))
+        rowmax[j] = m
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def spectral_half(uh, rh, out_inv, ax, ay, lx, ly, half_dt, nu, scale, j0, j1):
+def spectral_half(uh, rh, out_inv, ax, ay, inv_d2, visc, half_dt, j0, j1):
     """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L), written (× scale) into the inverse-FFT buffer only.
     ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
-    gradient is −conj of it), lx, ly: of the 1D second differences (L = lx + ly).
-    P w = w − conj(a)·(a·w)/|a|²; modes with a = 0 are left unprojected. Rows j0 ≤ j < j1."""
+    gradient is −conj of it). P w = w − conj(a)·(a·w)/|a|²; inv_d2 = 1/|a|² (0 for the unprojected a = 0
+    modes) and visc = scale/(1 − (Δt/2)νL) are tables (projection_tables, viscous_tables). Rows j0 ≤ j < j1."""
     nx = uh.shape[2]
     for j in range(j0, j1):
         b = ay[j]
-        bb = b.real * b.real + b.imag * b.imag
+        bc = b.conjugate()
         for i in range(nx):
             a = ax[i]
             wx = uh[0, j, i] + half_dt * rh[0, j, i]
             wy = uh[1, j, i] + half_dt * rh[1, j, i]
-            d2 = a.real * a.real + a.imag * a.imag + bb
-            if d2 > 0.0:
-                q = (a * wx + b * wy) / d2
-                wx -= a.conjugate() * q
-                wy -= b.conjugate() * q
-            d = scale / (1.0 - half_dt * nu * (lx[i] + ly[j]))
-            out_inv[0, j, i] = wx * d
-            out_inv[1, j, i] = wy * d
+            q = (a * wx + b * wy) * inv_d2[j, i]
+            d = visc[j, i]
+            out_inv[0, j, i] = (wx - a.conjugate() * q) * d
+            out_inv[1, j, i] = (wy - bc * q) * d
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, lx, ly, dt, nu, rho, scale, j0, j1):
+def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, inv_d2, grow, shrink, dt, rho, scale, j0, j1):
     """ûⁿ⁺¹ = P[(1 + (Δt/2)νL)ûⁿ + Δt r̂½] / (1 − (Δt/2)νL), in place in uh; p̂ = −ρ q/Δt from the projection.
-    Rows j0 ≤ j < j1."""
+    grow = 1 + (Δt/2)νL and shrink = 1/(1 − (Δt/2)νL) are tables (viscous_tables). Rows j0 ≤ j < j1."""
     nx = uh.shape[2]
+    c = -rho / dt
     for j in range(j0, j1):
         b = ay[j]
-        bb = b.real * b.real + b.imag * b.imag
+        bc = b.conjugate()
         for i in range(nx):
             a = ax[i]
-            e = 0.5 * dt * nu * (lx[i] + ly[j])
-            wx = (1.0 + e) * uh[0, j, i] + dt * rh[0, j, i]
-            wy = (1.0 + e) * uh[1, j, i] + dt * rh[1, j, i]
-            d2 = a.real * a.real + a.imag * a.imag + bb
-            if d2 > 0.0:
-                q = (a * wx + b * wy) / d2
-                wx -= a.conjugate() * q
-                wy -= b.conjugate() * q
-                if store_p:
-                    ph[j, i] = -rho * q / dt
-            elif store_p:
-                ph[j, i] = 0.0
-            d = 1.0 / (1.0 - e)
-            wx *= d
-            wy *= d
+            e = grow[j, i]
+            wx = e * uh[0, j, i] + dt * rh[0, j, i]
+            wy = e * uh[1, j, i] + dt * rh[1, j, i]
+            q = (a * wx + b * wy) * inv_d2[j, i]
+            if store_p:
+                ph[j, i] = c * q
+            d = shrink[j, i]
+            wx = (wx - a.conjugate() * q) * d
+            wy = (wy - bc * q) * d
             uh[0, j, i] = wx
             uh[1, j, i] = wy
             out_inv[0, j, i] = wx * scale
             out_inv[1, j, i] = wy * scale
+
+
+def projection_table(grid):
+    """1/|a|² on the spectral grid (0 where a = 0: the mean mode, and the Nyquist modes of the collocated
+    centred divergence, are left unprojected)."""
+    d2 = np.abs(grid.ax[None, :]) ** 2 + np.abs(grid.ay[:, None]) ** 2
+    out = np.zeros_like(d2)
+    np.divide(1.0, d2, out=out, where=d2 > 0.0)
+    return out
+
+
+def viscous_tables(grid, dt, nu, scale):
+    """(scale/(1 − (Δt/2)νL), 1 + (Δt/2)νL, 1/(1 − (Δt/2)νL)): the half step's (backward Euler over Δt/2)
+    and the full step's (Crank-Nicolson) factors."""
+    L = grid.lx[None, :] + grid.ly[:, None]
+    return (scale / (1.0 - 0.5 * dt * nu * L), 1.0 + 0.5 * dt * nu * L, 1.0 / (1.0 - 0.5 * dt * nu * L))
 
 
 class Fluid:
@@ -170,6 +189,13 @@ class Fluid:
         self._scale = 1.0 / grid.n**2
         self._nof = np.zeros((1, 1))
         self.max_u = 0.0
+        self.inv_d2 = projection_table(grid)
+        self._tables_dt = None
+
+    def _tables(self, dt):
+        if self._tables_dt != dt:
+            self._visc_half, self._grow, self._shrink = viscous_tables(self.grid, dt, self.nu, self._scale)
+            self._tables_dt = dt
 
     def set_velocity(self, u, v):
         self.u[0], self.u[1] = u, v
@@ -201,16 +227,18 @@ class Fluid:
     def half_step(self, dt, force=None):
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
+        self._tables(dt)
         self.max_u = self._rhs(self.u, force)
-        self._rows(spectral_half, self.uh, self._c, self._c, g.ax, g.ay, g.lx, g.ly, 0.5 * dt, self.nu, self._scale)
+        self._rows(spectral_half, self.uh, self._c, self._c, g.ax, g.ay, self.inv_d2, self._visc_half, 0.5 * dt)
         self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
         g = self.grid
         self._rhs(self.u_half, force)
-        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, g.lx, g.ly,
-                   dt, self.nu, self.rho, self._scale)
+        self._tables(dt)
+        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, self.inv_d2,
+                   self._grow, self._shrink, dt, self.rho, self._scale)
         self.plans.inverse_all("u")
 
     def step(self, dt, force=None):
