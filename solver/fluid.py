@@ -109,7 +109,7 @@ def spectral_half(uh, rh, out_inv, ax, ay, inv_d2, visc, half_dt, j0, j1):
     """û½ = P[ûⁿ + (Δt/2) r̂] / (1 − (Δt/2)ν L), written (× scale) into the inverse-FFT buffer only.
     ax, ay: complex 1D symbols of the divergence (collocated i·sin(θ)/h, staggered (1 − e^{−iθ})/h; the
     gradient is −conj of it). P w = w − conj(a)·(a·w)/|a|²; inv_d2 = 1/|a|² (0 for the unprojected a = 0
-    modes) and visc = scale/(1 − (Δt/2)νL) are tables (projection_tables, viscous_tables). Rows j0 ≤ j < j1."""
+    modes) and visc = scale/(1 − (Δt/2)νL) are tables (projection_table, viscous_tables). Rows j0 ≤ j < j1."""
     nx = uh.shape[2]
     for j in range(j0, j1):
         b = ay[j]

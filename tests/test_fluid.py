@@ -73,3 +73,37 @@ def test_two_threads_give_the_serial_result(layout):
     assert np.abs(X[2] - X[1]).max() < 1e-12
     assert np.abs(U[2] - U[1]).max() < 1e-12 * max(1.0, np.abs(U[1]).max())
     assert np.abs(U[1]).max() > 0
+
+
+@pytest.mark.parametrize("layout", ["staggered", "collocated"])
+def test_spectral_steps_match_the_projection_and_viscous_factors_mode_by_mode(layout):
+    """The table-driven kernels against P w = w − conj(a)(a·w)/|a|² and the backward-Euler (Δt/2) and
+    Crank-Nicolson factors written out in numpy, on random spectra."""
+    from solver.fluid import projection_table, spectral_full, spectral_half, viscous_tables
+    from solver.grid import Grid
+    g = Grid(32, 1.0, layout)
+    rng = np.random.default_rng(3)
+    shape = (2,) + g.spectral_shape
+    uh = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    rh = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    dt, nu, scale, rho = 0.01, 0.3, 1.0 / g.n**2, 2.0
+    a, b = g.ax[None, :], g.ay[:, None]
+    L = g.lx[None, :] + g.ly[:, None]
+    d2 = np.abs(a) ** 2 + np.abs(b) ** 2
+
+    def project(w):
+        q = np.where(d2 > 0, (a * w[0] + b * w[1]) / np.where(d2 > 0, d2, 1.0), 0.0)
+        return np.stack([w[0] - np.conj(a) * q, w[1] - np.conj(b) * q]), q
+
+    inv_d2 = projection_table(g)
+    half, grow, shrink = viscous_tables(g, dt, nu, scale)
+    out = np.zeros_like(uh)
+    spectral_half(uh, rh, out, g.ax, g.ay, inv_d2, half, 0.5 * dt, 0, g.n)
+    expect, _ = project(uh + 0.5 * dt * rh)
+    np.testing.assert_allclose(out, expect * scale / (1 - 0.5 * dt * nu * L), rtol=1e-12, atol=1e-14)
+    w, q = project((1 + 0.5 * dt * nu * L) * uh + dt * rh)
+    ph, u_new = np.zeros(g.spectral_shape, complex), uh.copy()
+    spectral_full(u_new, rh, out, ph, True, g.ax, g.ay, inv_d2, grow, shrink, dt, rho, scale, 0, g.n)
+    np.testing.assert_allclose(u_new, w / (1 - 0.5 * dt * nu * L), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(out, u_new * scale, rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(ph, -rho * q / dt, rtol=1e-12, atol=1e-12)
