@@ -162,8 +162,8 @@ def projection_table(grid):
 def viscous_tables(grid, dt, nu, scale):
     """(scale/(1 − (Δt/2)νL), 1 + (Δt/2)νL, 1/(1 − (Δt/2)νL)): the half step's (backward Euler over Δt/2)
     and the full step's (Crank-Nicolson) factors."""
-    L = grid.lx[None, :] + grid.ly[:, None]
-    return (scale / (1.0 - 0.5 * dt * nu * L), 1.0 + 0.5 * dt * nu * L, 1.0 / (1.0 - 0.5 * dt * nu * L))
+    e = 0.5 * dt * nu * (grid.lx[None, :] + grid.ly[:, None])
+    return scale / (1.0 - e), 1.0 + e, 1.0 / (1.0 - e)
 
 
 class Fluid:
