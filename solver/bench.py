@@ -5,7 +5,9 @@ points), ms per IB step (median of repeated blocks), the 8 FFTs of a step alone,
 FitzHugh-Nagumo cable step at the racetrack's default cable resolution, Python-heap bytes allocated per step
 inside the loop (tracemalloc), and peak resident memory.
 
-Racetrack table, per N and thread count: the default racetrack (D = 100, Wo = 1) with dt: auto, ms per step,
+Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab2`: the schemes' timing blocks
+alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
+Wo = 1) with dt: auto, ms per step,
 its ratio to the 8-FFT time, the share of each phase of the step (instrumented run), steps per beat and wall
 seconds per beat (steps per beat × ms per step)."""
 import argparse
@@ -78,7 +80,7 @@ def phase_timer(model, acc):
     for k, fn in saved.items():
         setattr(delta, k, timed(names[k], fn))
     fl = model.fluid
-    fl.half_step, fl.full_step = timed("fluid", fl.half_step), timed("fluid", fl.full_step)
+    fl.step = timed("fluid", fl.step)
     model.compute_forces = timed("forces", model.compute_forces)
     model.drivers = [timed("FHN + muscles", d) for d in model.drivers]
     try:
@@ -86,35 +88,49 @@ def phase_timer(model, acc):
     finally:
         for k, fn in saved.items():
             setattr(delta, k, fn)
-        for obj, attr in ((fl, "half_step"), (fl, "full_step"), (model, "compute_forces"), (model, "drivers")):
+        for obj, attr in ((fl, "step"), (model, "compute_forces"), (model, "drivers")):
             obj.__dict__.pop(attr, None)
 
 
 PHASES = ("fluid", "interpolation", "spreading", "clear force", "forces", "FHN + muscles")
 
 
-def racetrack_row(n, threads, repeats):
+def racetrack_case(n, threads, scheme):
     from .config import resolve
     from .run import prepare
     cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
-                   "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0}})
+                   "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0, "scheme": scheme}})
     scene, sim = prepare(cfg)
-    m, dt = scene.model, sim.dt
     for _ in range(20):
-        m.step(dt)                              # compile, leave the start-up transient
+        scene.model.step(sim.dt)                # compile, leave the start-up transient
+    return scene, sim
+
+
+def racetrack_rows(n, threads, schemes, repeats):
+    """One row per scheme; the schemes' timing blocks alternate (side by side in one run)."""
+    cases = [racetrack_case(n, threads, s) for s in schemes]
     steps = max(20, int(2e6 / n**2))
-    t_step = time_steps(m, dt, steps, repeats)
-    t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
-    acc = {}
-    with phase_timer(m, acc):
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            m.step(dt)
-        total = time.perf_counter() - t0
-    share = [100 * acc.get(p, 0.0) / total for p in PHASES]
-    per_beat = round(scene.period / dt)
-    return (n, threads, m.structure.nb, 1e3 * t_step, 1e3 * t_fft, t_step / t_fft, *share,
-            100 - sum(share), per_beat, per_beat * t_step, sim.binding)
+    samples = [[] for _ in cases]
+    for _ in range(repeats):
+        for k, (scene, sim) in enumerate(cases):
+            samples[k].append(time_steps(scene.model, sim.dt, steps, 1))
+    rows = []
+    for k, (scene, sim) in enumerate(cases):
+        m, dt = scene.model, sim.dt
+        t_step = float(np.median(samples[k]))
+        t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
+        acc = {}
+        with phase_timer(m, acc):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                m.step(dt)
+            total = time.perf_counter() - t0
+        share = [100 * acc.get(p, 0.0) / total for p in PHASES]
+        per_beat = round(scene.period / dt)
+        ratio = float(np.median(np.array(samples[0]) / np.array(samples[k])))
+        rows.append((n, threads, schemes[k], m.structure.nb, 1e3 * t_step, 1e3 * t_fft, t_step / t_fft, *share,
+                     100 - sum(share), per_beat, per_beat * t_step, sim.binding, ratio))
+    return rows
 
 
 def main(argv=None):
@@ -125,20 +141,22 @@ def main(argv=None):
     ap.add_argument("--kernel", default="cosine")
     ap.add_argument("--layout", default="staggered", choices=["staggered", "collocated"])
     ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts of the racetrack rows")
+    ap.add_argument("--schemes", nargs="+", default=["midpoint"], choices=["midpoint", "ab2"],
+                    help="time schemes of the racetrack rows (timed in alternating blocks)")
     ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)
     if not args.no_membrane:
         membrane_table(args)
-    hdr = ("N", "threads", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES), "other %",
-           "steps/beat", "s/beat", "dt set by")
+    hdr = ("N", "threads", "scheme", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES),
+           "other %", "steps/beat", "s/beat", "dt set by", f"speed-up vs {args.schemes[0]} (paired median)")
     print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases from an instrumented run)\n")
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     for n in args.sizes:
         for th in args.threads:
-            r = racetrack_row(n, th, args.repeats)
-            print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.3f} | {r[4]:.3f} | {r[5]:.2f} | "
-                  + " | ".join(f"{x:.1f}" for x in r[6:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} |")
+            for r in racetrack_rows(n, th, args.schemes, args.repeats):
+                print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} | "
+                      + " | ".join(f"{x:.1f}" for x in r[7:14]) + f" | {r[14]} | {r[15]:.2f} | {r[16]} | {r[17]:.2f} |")
 
 
 def membrane_table(args):

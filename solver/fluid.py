@@ -7,101 +7,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 from numba import njit
 
+from .advection import AB2, KEEP, PLAIN, advection_rhs, advection_rhs_mac, swap_mean
 from .grid import FFTPlans
-
-
-@njit(cache=True, fastmath=True, inline="always")
-def _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny):
-    """r = f/ρ − N at one node (f omitted for a fluid without structure)."""
-    if has_force:
-        rx[j, i] = fx[j, i] * inv_rho - nx
-        ry[j, i] = fy[j, i] * inv_rho - ny
-    else:
-        rx[j, i] = -nx
-        ry[j, i] = -ny
-
-
-@njit(cache=True, fastmath=True, inline="always")
-def _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, im, ip):
-    uc = u[j, i]
-    vc = v[j, i]
-    ue, uw, un, us = u[j, ip], u[j, im], u[jp, i], u[jm, i]
-    ve, vw, vn, vs = v[j, ip], v[j, im], v[jp, i], v[jm, i]
-    nx = c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
-    ny = c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
-    _store(fx, fy, inv_rho, has_force, rx, ry, j, i, nx, ny)
-    return max(abs(uc), abs(vc))
-
-
-@njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
-    """r = f/ρ − N(u), N(u) = ½[u·D⁰u + D⁰·(uu)] (centred, periodic) on rows j0 ≤ j < j1; rowmax[j] = max |u|
-    of both components on row j."""
-    n = u.shape[0]
-    c = 0.5 / (2.0 * h)
-    for j in range(j0, j1):
-        jm = j - 1 if j > 0 else n - 1
-        jp = j + 1 if j < n - 1 else 0
-        m = _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, 0, n - 1, 1)
-        for i in range(1, n - 1):
-            m = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, i, i - 1, i + 1))
-        rowmax[j] = max(m, _adv(u, v, fx, fy, inv_rho, has_force, rx, ry, c, j, jm, jp, n - 1, n - 2, 0))
-
-
-@njit(cache=True, fastmath=True, inline="always")
-def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
-    """(N_x, N_y) at one MAC node from its 12 neighbours."""
-    # u-momentum at ((i+½)h, jh): advective form + divergence form (cell-centre and corner averages)
-    vt = 0.5 * (vc + ve)
-    vb = 0.5 * (vs + vse)
-    adv = uc * (ue - uw) + 0.5 * (vt + vb) * (un - us)
-    ucE = 0.5 * (uc + ue)
-    ucW = 0.5 * (uw + uc)
-    div = (ucE * ucE - ucW * ucW) + (vt * 0.5 * (uc + un) - vb * 0.5 * (us + uc))
-    nx = c2 * adv + c1 * div
-    # v-momentum at (ih, (j+½)h)
-    ur = 0.5 * (uc + un)
-    ul = 0.5 * (uw + unw)
-    adv = 0.5 * (ur + ul) * (ve - vw) + vc * (vn - vs)
-    vcN = 0.5 * (vc + vn)
-    vcS = 0.5 * (vs + vc)
-    div = (vcN * vcN - vcS * vcS) + (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
-    return nx, c2 * adv + c1 * div
-
-
-@njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, j0, j1):
-    """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h). Skew-symmetric
-    N = ½[(u·∇)u + ∇·(uu)] with second-order averages, rows j0 ≤ j < j1; rowmax as in advection_rhs.
-    Row views, the periodic columns apart, the force and the max in their own passes."""
-    n = u.shape[0]
-    c2 = 0.5 / (2.0 * h)
-    c1 = 0.5 / h
-    for j in range(j0, j1):
-        jm = j - 1 if j > 0 else n - 1
-        jp = j + 1 if j < n - 1 else 0
-        u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
-        for i in range(1, n - 1):
-            nx, ny = _adv_mac(u0[i], u0[i + 1], u0[i - 1], uN[i], uS[i], v0[i], vN[i], vS[i], v0[i + 1],
-                              v0[i - 1], vS[i + 1], uN[i - 1], c2, c1)
-            rxj[i] = -nx
-            ryj[i] = -ny
-        for i in (0, n - 1):
-            ip = i + 1 if i < n - 1 else 0
-            im = i - 1 if i > 0 else n - 1
-            nx, ny = _adv_mac(u0[i], u0[ip], u0[im], uN[i], uS[i], v0[i], vN[i], vS[i], v0[ip], v0[im],
-                              vS[ip], uN[im], c2, c1)
-            rxj[i] = -nx
-            ryj[i] = -ny
-        if has_force:
-            fxj, fyj = fx[j], fy[j]
-            for i in range(n):
-                rxj[i] += fxj[i] * inv_rho
-                ryj[i] += fyj[i] * inv_rho
-        m = 0.0
-        for i in range(n):
-            m = max(m, abs(u0[i]), abs(v0[i]))
-        rowmax[j] = m
 
 
 @njit(cache=True, fastmath=True, nogil=True)
@@ -171,8 +78,11 @@ class Fluid:
     With grid.threads = T > 1 the grid kernels run on T row blocks (a pool of T − 1 worker threads; the
     kernels release the GIL) and the FFTs are batched plans on T FFTW threads."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="midpoint"):
+        if scheme not in SCHEMES:
+            raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
+        self.scheme, self._step = scheme, SCHEMES[scheme]
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
         self._rowmax = np.zeros(grid.n)
@@ -188,6 +98,9 @@ class Fluid:
         self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
         self._scale = 1.0 / grid.n**2
         self._nof = np.zeros((1, 1))
+        self._keep = grid.real_array(2) if scheme == "ab2" else None   # −N(uⁿ⁻¹) (AB2)
+        self._nokeep = np.zeros((2, 1, 1))
+        self._ab2_dt = None
         self.max_u = 0.0
         self.inv_d2 = projection_table(grid)
         self._tables_dt = None
@@ -204,12 +117,14 @@ class Fluid:
             self.plans.forward(i)
         self.uh[...] = self._c
 
-    def _rhs(self, vel, force):
+    def _rhs(self, vel, force, mode=PLAIN):
         has_f = force is not None
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
         kernel = advection_rhs_mac if g.staggered else advection_rhs
-        self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax)
+        keep = self._keep if mode != PLAIN else self._nokeep
+        self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
+                   keep, mode)
         self.plans.forward_all()
         return self._rowmax.max()
 
@@ -224,26 +139,64 @@ class Fluid:
         for f in futures:
             f.result()
 
-    def half_step(self, dt, force=None):
+    def half_step(self, dt, force=None, mode=PLAIN):
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
         g = self.grid
         self._tables(dt)
-        self.max_u = self._rhs(self.u, force)
+        self.max_u = self._rhs(self.u, force, mode)
         self._rows(spectral_half, self.uh, self._c, self._c, g.ax, g.ay, self.inv_d2, self._visc_half, 0.5 * dt)
         self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
         """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
-        g = self.grid
         self._rhs(self.u_half, force)
+        self._full(dt)
+        self.plans.inverse_all("u")
+
+    def _full(self, dt):
+        g = self.grid
         self._tables(dt)
         self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, self.inv_d2,
                    self._grow, self._shrink, dt, self.rho, self._scale)
-        self.plans.inverse_all("u")
 
     def step(self, dt, force=None):
+        """One step of the scheme chosen at construction (SCHEMES). Afterwards u = uⁿ⁺¹ and u_half = the
+        velocity the structure moves with over the step (midpoint: u½; ab2: ½(uⁿ + uⁿ⁺¹), the same field in
+        Stokes flow)."""
+        self._step(self, dt, force)
+
+    def step_midpoint(self, dt, force=None):
+        """Peskin (2002): half step to u½, full step with N(u½). 8 real FFTs, 2 advection passes."""
         self.half_step(dt, force)
         self.full_step(dt, force)
+
+    def step_ab2(self, dt, force=None):
+        """The midpoint scheme with N at the midpoint extrapolated, 3/2 N(uⁿ) − 1/2 N(uⁿ⁻¹) (Adams-Bashforth 2),
+        so the half step is not needed: 4 real FFTs, 1 advection pass. Viscosity (Crank-Nicolson), force
+        and projection are those of the full step, and ½(uⁿ + uⁿ⁺¹) equals the midpoint scheme's u½ when N = 0.
+        The first step (and any step after Δt changes) is a midpoint step that keeps N(uⁿ)."""
+        if self._ab2_dt != dt:
+            self.half_step(dt, force, KEEP)
+            self.full_step(dt, force)
+            self._ab2_dt = dt
+            return
+        self.max_u = self._rhs(self.u, force, AB2)
+        self._full(dt)
+        self.plans.inverse_all("u_half")
+        self._rows(swap_mean, self.u, self.u_half)
+
+    def history(self):
+        """State beyond (û, u) the next step depends on (checkpoints)."""
+        if self._keep is None:
+            return {}
+        return {"keep": self._keep.copy(), "ab2_dt": np.array(np.nan if self._ab2_dt is None else self._ab2_dt)}
+
+    def load_history(self, s):
+        if self._keep is None:
+            return
+        self._keep[...] = s["keep"]
+        dt = float(s["ab2_dt"])
+        self._ab2_dt = None if np.isnan(dt) else dt
 
     def pressure(self):
         """Pressure of the last full step on the grid (requires store_pressure)."""
@@ -274,3 +227,6 @@ class Fluid:
                     total += time.perf_counter() - t0
             samples.append(total)
         return float(np.median(samples))
+
+
+SCHEMES = {"midpoint": Fluid.step_midpoint, "ab2": Fluid.step_ab2}

@@ -12,9 +12,9 @@ from .timestep import check_state
 class FluidModel:
     """Navier-Stokes alone: no structure, no spreading, no force array."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="midpoint"):
         self.grid = grid
-        self.fluid = Fluid(grid, rho, mu, store_pressure)
+        self.fluid = Fluid(grid, rho, mu, store_pressure, scheme)
         self.t, self.steps, self.dt = 0.0, 0, 0.0
 
     def step(self, dt):
@@ -42,21 +42,25 @@ class FluidModel:
         return {}
 
     def state(self):
-        return {"uh": self.fluid.uh.copy(), "u": self.fluid.u.copy(), "t": self.t, "steps": self.steps}
+        return {"uh": self.fluid.uh.copy(), "u": self.fluid.u.copy(), "t": self.t, "steps": self.steps,
+                **{f"fluid_{k}": v for k, v in self.fluid.history().items()}}
 
     def load_state(self, s):
         self.fluid.uh[...] = s["uh"]
         self.fluid.u[...] = s["u"]
+        self.fluid.load_history({k[len("fluid_"):]: v for k, v in s.items() if k.startswith("fluid_")})
         self.t, self.steps = float(s["t"]), int(s["steps"])
 
 
 class IBModel(FluidModel):
     """Immersed boundary on the periodic fluid (Peskin 2002 §7):
-    X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  u½, uⁿ⁺¹ from the fluid half and full steps;
-    Xⁿ⁺¹ = Xⁿ + Δt·J(X½)u½. `drivers` (e.g. the FHN muscles) run before the forces each step."""
+    X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  uⁿ⁺¹ from the fluid step (scheme: midpoint or ab2);
+    Xⁿ⁺¹ = Xⁿ + Δt·J(X½)u½ (u½: the fluid step's structure velocity). `drivers` (e.g. the FHN muscles) run
+    before the forces each step."""
 
-    def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False):
-        super().__init__(grid, rho, mu, store_pressure)
+    def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False,
+                 scheme="midpoint"):
+        super().__init__(grid, rho, mu, store_pressure, scheme)
         self.structure, self.forces, self.drivers = structure, list(forces), list(drivers)
         self.kid = delta.kernel_id(kernel)
         nb = structure.nb
@@ -85,11 +89,10 @@ class IBModel(FluidModel):
         delta.zero_footprint(self._X_spread, self.f[0], self.f[1], h)
         delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid, g.offsets)
         self._X_spread[...] = self.X_half
-        fl.half_step(dt, self.f)
+        fl.step(dt, self.f)
         delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h, g.offsets)
         self.U *= dt
         self.X += self.U
-        fl.full_step(dt, self.f)
         self.t += dt
         self.steps += 1
 

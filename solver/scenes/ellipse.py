@@ -52,7 +52,8 @@ def build(cfg):
     link = np.linalg.norm(P[(np.arange(nb) + 1) % nb] - P, axis=1)
     k_link = sc["stiffness"] / st.ds
     springs = Springs(idx, np.roll(idx, -1), k_link, sc["rest_length"] * link, name="membrane_springs")
-    model = IBModel(grid, fl["rho"], fl["mu"], st, [springs], kernel=fl["kernel"], store_pressure=True)
+    model = IBModel(grid, fl["rho"], fl["mu"], st, [springs], kernel=fl["kernel"], store_pressure=True,
+                    scheme=cfg["time"]["scheme"])
     area0 = polygon_area(P)
     R = np.sqrt(sc["a"] * sc["b"])
 

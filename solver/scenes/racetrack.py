@@ -221,7 +221,8 @@ def build(cfg):
     active = None if region == "all" else (pm if region == "pacemaker" else ~pm)
     driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period, sc["muscle"]["activation"], active)
     forces.append(muscles)
-    model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver])
+    model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver],
+                    scheme=cfg["time"]["scheme"])
     kid, h = model.kid, grid.h
     perturb(model.X, (fo, fi), sc["perturbation"], h)
     sec = np.ascontiguousarray(geo.section)

@@ -21,7 +21,7 @@ def build(cfg):
     from . import Scene
     grid = make_grid(cfg)
     fl = cfg["fluid"]
-    model = FluidModel(grid, fl["rho"], fl["mu"])
+    model = FluidModel(grid, fl["rho"], fl["mu"], scheme=cfg["time"]["scheme"])
     A, nu = cfg["scene"]["amplitude"], fl["mu"] / fl["rho"]
     model.fluid.set_velocity(*exact(grid, A, nu, 0.0))
 

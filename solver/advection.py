@@ -1,0 +1,132 @@
+"""Skew-symmetric advection right-hand sides r = f/ρ − N(u), N(u) = ½[(u·∇)u + ∇·(uu)], on the collocated
+and the staggered (MAC) grid, row blocks j0 ≤ j < j1, and the Adams-Bashforth 2 extrapolation of N.
+
+`mode` selects what is done with N: 0 plain; 1 also keep −N in `keep` (the start-up step of AB2);
+2 use 3/2 N − 1/2 Nᵖʳᵉᵛ (−Nᵖʳᵉᵛ read from `keep`) and keep −N for the next step."""
+from numba import njit
+
+PLAIN, KEEP, AB2 = 0, 1, 2
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode):
+    """rxj, ryj hold −N on entry; apply the mode, then add f/ρ."""
+    n = rxj.shape[0]
+    if mode == AB2:
+        for i in range(n):
+            mx, my = rxj[i], ryj[i]
+            rxj[i] = 1.5 * mx - 0.5 * kx[i]
+            ryj[i] = 1.5 * my - 0.5 * ky[i]
+            kx[i] = mx
+            ky[i] = my
+    elif mode == KEEP:
+        for i in range(n):
+            kx[i] = rxj[i]
+            ky[i] = ryj[i]
+    if has_force:
+        for i in range(n):
+            rxj[i] += fxj[i] * inv_rho
+            ryj[i] += fyj[i] * inv_rho
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _rows_of(fx, fy, keep, j, has_force, mode):
+    fxj, fyj = (fx[j], fy[j]) if has_force else (fx[0], fy[0])
+    kx, ky = (keep[0, j], keep[1, j]) if mode != PLAIN else (keep[0, 0], keep[1, 0])
+    return fxj, fyj, kx, ky
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
+    uc, vc = u0[i], v0[i]
+    ue, uw, un, us = u0[ip], u0[im], uN[i], uS[i]
+    ve, vw, vn, vs = v0[ip], v0[im], vN[i], vS[i]
+    rxj[i] = -c * (uc * (ue - uw) + vc * (un - us) + (ue * ue - uw * uw) + (vn * un - vs * us))
+    ryj[i] = -c * (uc * (ve - vw) + vc * (vn - vs) + (ue * ve - uw * vw) + (vn * vn - vs * vs))
+
+
+@njit(cache=True, fastmath=True, nogil=True)
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, j0, j1):
+    """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j."""
+    n = u.shape[0]
+    c = 0.5 / (2.0 * h)
+    for j in range(j0, j1):
+        jm = j - 1 if j > 0 else n - 1
+        jp = j + 1 if j < n - 1 else 0
+        u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
+        for i in range(1, n - 1):
+            _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, i - 1, i + 1)
+        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
+        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
+        fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
+        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode)
+        m = 0.0
+        for i in range(n):
+            m = max(m, abs(u0[i]), abs(v0[i]))
+        rowmax[j] = m
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
+    """(N_x, N_y) at one MAC node from its 12 neighbours."""
+    # u-momentum at ((i+½)h, jh): advective form + divergence form (cell-centre and corner averages)
+    vt = 0.5 * (vc + ve)
+    vb = 0.5 * (vs + vse)
+    adv = uc * (ue - uw) + 0.5 * (vt + vb) * (un - us)
+    ucE = 0.5 * (uc + ue)
+    ucW = 0.5 * (uw + uc)
+    div = (ucE * ucE - ucW * ucW) + (vt * 0.5 * (uc + un) - vb * 0.5 * (us + uc))
+    nx = c2 * adv + c1 * div
+    # v-momentum at (ih, (j+½)h)
+    ur = 0.5 * (uc + un)
+    ul = 0.5 * (uw + unw)
+    adv = 0.5 * (ur + ul) * (ve - vw) + vc * (vn - vs)
+    vcN = 0.5 * (vc + vn)
+    vcS = 0.5 * (vs + vc)
+    div = (vcN * vcN - vcS * vcS) + (ur * 0.5 * (vc + ve) - ul * 0.5 * (vw + vc))
+    return nx, c2 * adv + c1 * div
+
+
+@njit(cache=True, fastmath=True, nogil=True)
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, j0, j1):
+    """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h); second-order averages.
+    Row views, the periodic columns apart, the mode and force and the max in their own passes."""
+    n = u.shape[0]
+    c2 = 0.5 / (2.0 * h)
+    c1 = 0.5 / h
+    for j in range(j0, j1):
+        jm = j - 1 if j > 0 else n - 1
+        jp = j + 1 if j < n - 1 else 0
+        u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
+        for i in range(1, n - 1):
+            nx, ny = _adv_mac(u0[i], u0[i + 1], u0[i - 1], uN[i], uS[i], v0[i], vN[i], vS[i], v0[i + 1],
+                              v0[i - 1], vS[i + 1], uN[i - 1], c2, c1)
+            rxj[i] = -nx
+            ryj[i] = -ny
+        for i in (0, n - 1):
+            ip = i + 1 if i < n - 1 else 0
+            im = i - 1 if i > 0 else n - 1
+            nx, ny = _adv_mac(u0[i], u0[ip], u0[im], uN[i], uS[i], v0[i], vN[i], vS[i], v0[ip], v0[im],
+                              vS[ip], uN[im], c2, c1)
+            rxj[i] = -nx
+            ryj[i] = -ny
+        fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
+        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode)
+        m = 0.0
+        for i in range(n):
+            m = max(m, abs(u0[i]), abs(v0[i]))
+        rowmax[j] = m
+
+
+@njit(cache=True, fastmath=True, nogil=True)
+def swap_mean(a, b, j0, j1):
+    """a ← b and b ← ½(a + b), both components, rows j0 ≤ j < j1 (AB2: uⁿ⁺¹ into u, the structure's
+    velocity ½(uⁿ + uⁿ⁺¹) into the other buffer)."""
+    n = a.shape[2]
+    for c in range(a.shape[0]):
+        for j in range(j0, j1):
+            aj, bj = a[c, j], b[c, j]
+            for i in range(n):
+                new = bj[i]
+                bj[i] = 0.5 * (aj[i] + new)
+                aj[i] = new
