@@ -1,6 +1,7 @@
 """Skew-symmetric advection right-hand sides r = f/ρ − N(u), N(u) = ½[(u·∇)u + ∇·(uu)], on the collocated
 and the staggered (MAC) grid, row blocks j0 ≤ j < j1, and the Adams-Bashforth 2 extrapolation of N.
 
+`consume`: the force's last use in the step; it is zeroed as it is read (no separate clearing pass).
 `mode` selects what is done with N: 0 plain; 1 also keep −N in `keep` (the start-up step of AB2);
 2 use 3/2 N − 1/2 Nᵖʳᵉᵛ (−Nᵖʳᵉᵛ read from `keep`) and keep −N for the next step."""
 from numba import njit
@@ -9,8 +10,8 @@ PLAIN, KEEP, AB2 = 0, 1, 2
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode):
-    """rxj, ryj hold −N on entry; apply the mode, then add f/ρ."""
+def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume):
+    """rxj, ryj hold −N on entry; apply the mode, then add f/ρ (and zero f if `consume`: its last use)."""
     n = rxj.shape[0]
     if mode == AB2:
         for i in range(n):
@@ -23,7 +24,13 @@ def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode):
         for i in range(n):
             kx[i] = rxj[i]
             ky[i] = ryj[i]
-    if has_force:
+    if has_force and consume:
+        for i in range(n):
+            rxj[i] += fxj[i] * inv_rho
+            ryj[i] += fyj[i] * inv_rho
+            fxj[i] = 0.0
+            fyj[i] = 0.0
+    elif has_force:
         for i in range(n):
             rxj[i] += fxj[i] * inv_rho
             ryj[i] += fyj[i] * inv_rho
@@ -46,7 +53,7 @@ def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, j0, j1):
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, consume, j0, j1):
     """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
@@ -59,7 +66,7 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mod
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
         fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
-        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode)
+        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))
@@ -88,7 +95,7 @@ def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, j0, j1):
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, consume, j0, j1):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h); second-order averages.
     Row views, the periodic columns apart, the mode and force and the max in their own passes."""
     n = u.shape[0]
@@ -111,7 +118,7 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep,
             rxj[i] = -nx
             ryj[i] = -ny
         fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
-        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode)
+        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))

@@ -75,8 +75,8 @@ def phase_timer(model, acc):
             acc[name] = acc.get(name, 0.0) + time.perf_counter() - t0
             return out
         return call
-    saved = {k: getattr(delta, k) for k in ("interpolate", "spread", "zero_footprint")}
-    names = {"interpolate": "interpolation", "spread": "spreading", "zero_footprint": "clear force"}
+    saved = {k: getattr(delta, k) for k in ("interpolate", "spread")}
+    names = {"interpolate": "interpolation", "spread": "spreading"}
     for k, fn in saved.items():
         setattr(delta, k, timed(names[k], fn))
     fl = model.fluid
@@ -92,7 +92,7 @@ def phase_timer(model, acc):
             obj.__dict__.pop(attr, None)
 
 
-PHASES = ("fluid", "interpolation", "spreading", "clear force", "forces", "FHN + muscles")
+PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
 
 
 def racetrack_case(n, threads, scheme):
@@ -156,7 +156,7 @@ def main(argv=None):
         for th in args.threads:
             for r in racetrack_rows(n, th, args.schemes, args.repeats):
                 print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} | "
-                      + " | ".join(f"{x:.1f}" for x in r[7:14]) + f" | {r[14]} | {r[15]:.2f} | {r[16]} | {r[17]:.2f} |")
+                      + " | ".join(f"{x:.1f}" for x in r[7:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} | {r[16]:.2f} |")
 
 
 def membrane_table(args):

@@ -139,19 +139,3 @@ def interpolate(u, v, X, U, kid, h, off):
         x, y = X[k, 0] * inv_h, X[k, 1] * inv_h
         U[k, 0] = _gather(u, x - off[0, 0], y - off[0, 1], kid, n)
         U[k, 1] = _gather(v, x - off[1, 0], y - off[1, 1], kid, n)
-
-
-@njit(cache=True, fastmath=True)
-def zero_footprint(X, fx, fy, h):
-    """Zero the 5×5 neighbourhood of every point (covers the 4×4 stencils of both staggered components;
-    cheaper than zeroing the grid)."""
-    n = fx.shape[0]
-    for k in range(X.shape[0]):
-        i0 = int(math.floor(X[k, 0] / h)) - 2
-        j0 = int(math.floor(X[k, 1] / h)) - 2
-        for b in range(5):
-            j = (j0 + b) % n
-            for a in range(5):
-                i = (i0 + a) % n
-                fx[j, i] = 0.0
-                fy[j, i] = 0.0

@@ -117,14 +117,14 @@ class Fluid:
             self.plans.forward(i)
         self.uh[...] = self._c
 
-    def _rhs(self, vel, force, mode=PLAIN):
+    def _rhs(self, vel, force, mode=PLAIN, consume=False):
         has_f = force is not None
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
         kernel = advection_rhs_mac if g.staggered else advection_rhs
         keep = self._keep if mode != PLAIN else self._nokeep
         self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
-                   keep, mode)
+                   keep, mode, consume)
         self.plans.forward_all()
         return self._rowmax.max()
 
@@ -148,8 +148,9 @@ class Fluid:
         self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
-        """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint)."""
-        self._rhs(self.u_half, force)
+        """uⁿ⁺¹ from uⁿ, u½ and f½ (Crank-Nicolson viscosity, advection at the midpoint). The force's last
+        use: it is zeroed as it is read, ready for the next spreading."""
+        self._rhs(self.u_half, force, consume=True)
         self._full(dt)
         self.plans.inverse_all("u")
 
@@ -160,7 +161,8 @@ class Fluid:
                    self._grow, self._shrink, dt, self.rho, self._scale)
 
     def step(self, dt, force=None):
-        """One step of the scheme chosen at construction (SCHEMES). Afterwards u = uⁿ⁺¹ and u_half = the
+        """One step of the scheme chosen at construction (SCHEMES); `force` (f½/1, on the grid) is left zeroed.
+        Afterwards u = uⁿ⁺¹ and u_half = the
         velocity the structure moves with over the step (midpoint: u½; ab2: ½(uⁿ + uⁿ⁺¹), the same field in
         Stokes flow)."""
         self._step(self, dt, force)
@@ -180,7 +182,7 @@ class Fluid:
             self.full_step(dt, force)
             self._ab2_dt = dt
             return
-        self.max_u = self._rhs(self.u, force, AB2)
+        self.max_u = self._rhs(self.u, force, AB2, consume=True)
         self._full(dt)
         self.plans.inverse_all("u_half")
         self._rows(swap_mean, self.u, self.u_half)

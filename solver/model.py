@@ -66,10 +66,9 @@ class IBModel(FluidModel):
         nb = structure.nb
         self.X = structure.X                       # live positions (shared with the structure)
         self.X_half = self.X.copy()
-        self._X_spread = self.X.copy()             # where the force was spread last (footprint to clear)
         self.U = np.zeros((nb, 2))
         self.F = np.zeros((nb, 2))
-        self.f = grid.real_array(2)
+        self.f = grid.real_array(2)                # f½; zero between steps (the fluid step consumes it)
         self.force_set = ForceSet(self.forces, nb)
 
     def compute_forces(self, X, t):
@@ -86,9 +85,7 @@ class IBModel(FluidModel):
         for d in self.drivers:
             d(self, t_half, dt)
         self.compute_forces(self.X_half, t_half)
-        delta.zero_footprint(self._X_spread, self.f[0], self.f[1], h)
         delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid, g.offsets)
-        self._X_spread[...] = self.X_half
         fl.step(dt, self.f)
         delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h, g.offsets)
         self.U *= dt
@@ -110,7 +107,7 @@ class IBModel(FluidModel):
 
     def state(self):
         s = super().state()
-        s.update(X=self.X.copy(), X_spread=self._X_spread.copy(), f=self.f.copy())
+        s.update(X=self.X.copy())
         for k, d in enumerate(self.drivers):
             if hasattr(d, "state"):
                 for key, val in d.state().items():
@@ -120,8 +117,6 @@ class IBModel(FluidModel):
     def load_state(self, s):
         super().load_state(s)
         self.X[...] = s["X"]
-        self._X_spread[...] = s["X_spread"]
-        self.f[...] = s["f"]
         for k, d in enumerate(self.drivers):
             if hasattr(d, "load_state"):
                 pre = f"driver{k}_"

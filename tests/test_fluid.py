@@ -107,3 +107,39 @@ def test_spectral_steps_match_the_projection_and_viscous_factors_mode_by_mode(la
     np.testing.assert_allclose(u_new, w / (1 - 0.5 * dt * nu * L), rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(out, u_new * scale, rtol=1e-12, atol=1e-16)
     np.testing.assert_allclose(ph, -rho * q / dt, rtol=1e-12, atol=1e-12)
+
+
+def _sheared_vortices(fl, steps, dt):
+    """Run a periodic flow whose advection is not a gradient (the Taylor-Green test does not see the time
+    error of N): ψ = sin x sin y + ½ cos(2x + y) + 0.3 sin(x − 2y), projected on the discrete grid."""
+    g = fl.grid
+    xu, yu = np.meshgrid(*g.component_coords(0))
+    xv, yv = np.meshgrid(*g.component_coords(1))
+    u = np.sin(xu) * np.cos(yu) - 0.5 * np.sin(2 * xu + yu) - 0.6 * np.cos(xu - 2 * yu)
+    v = -np.cos(xv) * np.sin(yv) + np.sin(2 * xv + yv) - 0.3 * np.cos(xv - 2 * yv)
+    fl.set_velocity(u, v)
+    a, b = g.ax[None, :], g.ay[:, None]
+    q = (a * fl.uh[0] + b * fl.uh[1]) * fl.inv_d2
+    fl.uh[0] -= np.conj(a) * q
+    fl.uh[1] -= np.conj(b) * q
+    for c in range(2):
+        fl.u[c] = np.fft.irfft2(fl.uh[c], s=g.shape)
+    for _ in range(steps):
+        fl.step(dt)
+    return fl.u.copy()
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("scheme", ["midpoint", "ab2"])
+def test_nonlinear_flow_second_order_in_time(scheme, layout):
+    """Every time scheme is second order in Δt on a flow with strong advection (max |u| ≈ 1.8, ν = 0.01,
+    T = 1, N = 32 fixed; reference Δt = T/512). A first-order extrapolation of N (say Nⁿ alone) fails."""
+    from solver.fluid import Fluid
+    from solver.grid import Grid
+    g = Grid(32, 2 * np.pi, layout)
+    run = lambda k: _sheared_vortices(Fluid(g, 1.0, 0.01, scheme=scheme), k, 1.0 / k)
+    ref = run(512)
+    errs = np.array([np.abs(run(k) - ref).max() for k in (16, 32, 64)])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all(orders > 1.85), (errs, orders)
+    assert errs[0] < 1e-2 * np.abs(ref).max()

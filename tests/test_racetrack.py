@@ -117,6 +117,29 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert not ckpt.exists()
 
 
+@pytest.mark.parametrize("scheme", ["midpoint", "ab2"])
+def test_state_round_trip_continues_bitwise(scheme):
+    """Model state saved after k steps and loaded into a fresh model continues exactly like the uninterrupted
+    run (ab2: the kept −N(uⁿ⁻¹) is part of the state), and the force grid is zero between steps (the fluid
+    step consumes it)."""
+    from solver.config import resolve
+    from solver.run import prepare
+    cfg = resolve({**BASE, "time": {"t_end": 0.05, "scheme": scheme}})
+    scene, sim = prepare(cfg)
+    m = scene.model
+    for _ in range(30):
+        m.step(sim.dt)
+        assert not m.f.any()
+    state = m.state()
+    for _ in range(20):
+        m.step(sim.dt)
+    scene2, sim2 = prepare(cfg)
+    scene2.model.load_state(state)
+    for _ in range(20):
+        scene2.model.step(sim.dt)
+    assert np.array_equal(scene2.model.X, m.X) and np.array_equal(scene2.model.fluid.u, m.fluid.u)
+
+
 def test_checkpoint_of_another_config_is_not_resumed(tmp_path):
     """A checkpoint left by a different config (or an older state format) must not be resumed: the run
     starts from t = 0 and equals the uninterrupted one."""
