@@ -141,7 +141,7 @@ def main(argv=None):
     ap.add_argument("--kernel", default="cosine")
     ap.add_argument("--layout", default="staggered", choices=["staggered", "collocated"])
     ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts of the racetrack rows")
-    ap.add_argument("--schemes", nargs="+", default=["midpoint"], choices=["midpoint", "ab2"],
+    ap.add_argument("--schemes", nargs="+", default=["ab2"], choices=["midpoint", "ab2"],
                     help="time schemes of the racetrack rows (timed in alternating blocks)")
     ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)

@@ -133,8 +133,9 @@ COMMON = {
                    lo=0, lo_open=True, units="T"),
         "t_end": Spec("number", 1.0, "end time (racetrack: maximum number of beats)", lo=0, lo_open=True,
                       units="T"),
-        "scheme": Spec("string", "midpoint", "fluid time scheme: midpoint (Peskin 2002: half and full step, 8 real "
-                       "FFTs per step) or ab2 (the midpoint's advection extrapolated by Adams-Bashforth 2: 4 FFTs)",
+        "scheme": Spec("string", "ab2", "fluid time scheme: ab2 (Peskin's midpoint scheme with the midpoint advection "
+                       "extrapolated by Adams-Bashforth 2: 4 real FFTs per step) or midpoint (Peskin 2002: half and "
+                       "full step, 8 FFTs)",
                        choices=["midpoint", "ab2"]),
         "dt_scale": Spec("number", 1.0, "multiplier of the chosen dt (time-refinement studies)", lo=0, hi=1,
                          lo_open=True),

@@ -78,7 +78,7 @@ class Fluid:
     With grid.threads = T > 1 the grid kernels run on T row blocks (a pool of T − 1 worker threads; the
     kernels release the GIL) and the FFTs are batched plans on T FFTW threads."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="midpoint"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab2"):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)

@@ -12,7 +12,7 @@ from .timestep import check_state
 class FluidModel:
     """Navier-Stokes alone: no structure, no spreading, no force array."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="midpoint"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab2"):
         self.grid = grid
         self.fluid = Fluid(grid, rho, mu, store_pressure, scheme)
         self.t, self.steps, self.dt = 0.0, 0, 0.0
@@ -59,7 +59,7 @@ class IBModel(FluidModel):
     before the forces each step."""
 
     def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False,
-                 scheme="midpoint"):
+                 scheme="ab2"):
         super().__init__(grid, rho, mu, store_pressure, scheme)
         self.structure, self.forces, self.drivers = structure, list(forces), list(drivers)
         self.kid = delta.kernel_id(kernel)
