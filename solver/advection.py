@@ -1,29 +1,38 @@
 """Skew-symmetric advection right-hand sides r = f/ρ − N(u), N(u) = ½[(u·∇)u + ∇·(uu)], on the collocated
-and the staggered (MAC) grid, row blocks j0 ≤ j < j1, and the Adams-Bashforth 2 extrapolation of N.
+and the staggered (MAC) grid, row blocks j0 ≤ j < j1, and the Adams-Bashforth extrapolation of N.
 
-`consume`: the force's last use in the step; it is zeroed as it is read (no separate clearing pass).
-`mode` selects what is done with N: 0 plain; 1 also keep −N in `keep` (the start-up step of AB2);
-2 use 3/2 N − 1/2 Nᵖʳᵉᵛ (−Nᵖʳᵉᵛ read from `keep`) and keep −N for the next step."""
+`mode` selects what is done with N (the kept fields hold −N): PLAIN nothing; KEEP write −N(uⁿ) into `kn`
+(start-up of the AB schemes); AB2 use 3/2 N(uⁿ) − 1/2 N(uⁿ⁻¹) (−N(uⁿ⁻¹) in k1); AB3 use
+23/12 N(uⁿ) − 16/12 N(uⁿ⁻¹) + 5/12 N(uⁿ⁻²) (−N(uⁿ⁻²) in k2); AB2 and AB3 also write −N(uⁿ) into kn, which
+may be k1 or k2 (each element is read before it is written).
+`consume`: the force's last use in the step; it is zeroed as it is read (no separate clearing pass)."""
 from numba import njit
 
-PLAIN, KEEP, AB2 = 0, 1, 2
+PLAIN, KEEP, AB2, AB3 = 0, 1, 2, 3
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume):
-    """rxj, ryj hold −N on entry; apply the mode, then add f/ρ (and zero f if `consume`: its last use)."""
+def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, knx, kny, mode, consume):
+    """rxj, ryj hold −N on entry; apply the mode, then add f/ρ (and zero f if `consume`)."""
     n = rxj.shape[0]
-    if mode == AB2:
+    if mode == AB3:
         for i in range(n):
             mx, my = rxj[i], ryj[i]
-            rxj[i] = 1.5 * mx - 0.5 * kx[i]
-            ryj[i] = 1.5 * my - 0.5 * ky[i]
-            kx[i] = mx
-            ky[i] = my
+            rxj[i] = (23.0 * mx - 16.0 * k1x[i] + 5.0 * k2x[i]) * (1.0 / 12.0)
+            ryj[i] = (23.0 * my - 16.0 * k1y[i] + 5.0 * k2y[i]) * (1.0 / 12.0)
+            knx[i] = mx
+            kny[i] = my
+    elif mode == AB2:
+        for i in range(n):
+            mx, my = rxj[i], ryj[i]
+            rxj[i] = 1.5 * mx - 0.5 * k1x[i]
+            ryj[i] = 1.5 * my - 0.5 * k1y[i]
+            knx[i] = mx
+            kny[i] = my
     elif mode == KEEP:
         for i in range(n):
-            kx[i] = rxj[i]
-            ky[i] = ryj[i]
+            knx[i] = rxj[i]
+            kny[i] = ryj[i]
     if has_force and consume:
         for i in range(n):
             rxj[i] += fxj[i] * inv_rho
@@ -37,10 +46,11 @@ def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _rows_of(fx, fy, keep, j, has_force, mode):
+def _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j):
     fxj, fyj = (fx[j], fy[j]) if has_force else (fx[0], fy[0])
-    kx, ky = (keep[0, j], keep[1, j]) if mode != PLAIN else (keep[0, 0], keep[1, 0])
-    return fxj, fyj, kx, ky
+    r = j if mode != PLAIN else 0
+    _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1[0, r], k1[1, r], k2[0, r], k2[1, r], kn[0, r],
+                kn[1, r], mode, consume)
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -53,7 +63,7 @@ def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, consume, j0, j1):
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, kn, mode, consume, j0, j1):
     """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
@@ -65,8 +75,7 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mod
             _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, i - 1, i + 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
-        fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
-        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume)
+        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))
@@ -95,7 +104,7 @@ def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep, mode, consume, j0, j1):
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, kn, mode, consume, j0, j1):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h); second-order averages.
     Row views, the periodic columns apart, the mode and force and the max in their own passes."""
     n = u.shape[0]
@@ -117,8 +126,7 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep,
                               vS[ip], uN[im], c2, c1)
             rxj[i] = -nx
             ryj[i] = -ny
-        fxj, fyj, kx, ky = _rows_of(fx, fy, keep, j, has_force, mode)
-        _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, kx, ky, mode, consume)
+        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))
@@ -127,7 +135,7 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, keep,
 
 @njit(cache=True, fastmath=True, nogil=True)
 def swap_mean(a, b, j0, j1):
-    """a ← b and b ← ½(a + b), both components, rows j0 ≤ j < j1 (AB2: uⁿ⁺¹ into u, the structure's
+    """a ← b and b ← ½(a + b), both components, rows j0 ≤ j < j1 (AB schemes: uⁿ⁺¹ into u, the structure's
     velocity ½(uⁿ + uⁿ⁺¹) into the other buffer)."""
     n = a.shape[2]
     for c in range(a.shape[0]):

@@ -5,7 +5,7 @@ points), ms per IB step (median of repeated blocks), the 8 FFTs of a step alone,
 FitzHugh-Nagumo cable step at the racetrack's default cable resolution, Python-heap bytes allocated per step
 inside the loop (tracemalloc), and peak resident memory.
 
-Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab2`: the schemes' timing blocks
+Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab3`: the schemes' timing blocks
 alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
 Wo = 1) with dt: auto, ms per step,
 its ratio to the 8-FFT time, the share of each phase of the step (instrumented run), steps per beat and wall
@@ -141,7 +141,7 @@ def main(argv=None):
     ap.add_argument("--kernel", default="cosine")
     ap.add_argument("--layout", default="staggered", choices=["staggered", "collocated"])
     ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts of the racetrack rows")
-    ap.add_argument("--schemes", nargs="+", default=["ab2"], choices=["midpoint", "ab2"],
+    ap.add_argument("--schemes", nargs="+", default=["ab3"], choices=["midpoint", "ab2", "ab3"],
                     help="time schemes of the racetrack rows (timed in alternating blocks)")
     ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)

@@ -133,10 +133,10 @@ COMMON = {
                    lo=0, lo_open=True, units="T"),
         "t_end": Spec("number", 1.0, "end time (racetrack: maximum number of beats)", lo=0, lo_open=True,
                       units="T"),
-        "scheme": Spec("string", "ab2", "fluid time scheme: ab2 (Peskin's midpoint scheme with the midpoint advection "
-                       "extrapolated by Adams-Bashforth 2: 4 real FFTs per step) or midpoint (Peskin 2002: half and "
-                       "full step, 8 FFTs)",
-                       choices=["midpoint", "ab2"]),
+        "scheme": Spec("string", "ab3", "fluid time scheme: Peskin's midpoint scheme (8 real FFTs per step), or it with "
+                       "the midpoint advection extrapolated by Adams-Bashforth 3 or 2 (ab3, ab2: 4 FFTs; ab2 grows "
+                       "on the imaginary axis and is unstable at Wo >= 100 on the default racetrack)",
+                       choices=["ab3", "ab2", "midpoint"]),
         "dt_scale": Spec("number", 1.0, "multiplier of the chosen dt (time-refinement studies)", lo=0, hi=1,
                          lo_open=True),
         "cfl": Spec("number", 0.5, "advective CFL number max(u)·Δt/h allowed by dt: auto", lo=0, hi=1,

@@ -7,7 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 from numba import njit
 
-from .advection import AB2, KEEP, PLAIN, advection_rhs, advection_rhs_mac, swap_mean
+from .advection import AB2, AB3, KEEP, PLAIN, advection_rhs, advection_rhs_mac, swap_mean
 from .grid import FFTPlans
 
 
@@ -78,7 +78,7 @@ class Fluid:
     With grid.threads = T > 1 the grid kernels run on T row blocks (a pool of T − 1 worker threads; the
     kernels release the GIL) and the FFTs are batched plans on T FFTW threads."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab2"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3"):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
@@ -98,9 +98,11 @@ class Fluid:
         self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
         self._scale = 1.0 / grid.n**2
         self._nof = np.zeros((1, 1))
-        self._keep = grid.real_array(2) if scheme == "ab2" else None   # −N(uⁿ⁻¹) (AB2)
+        self._order = {"ab2": 2, "ab3": 3}.get(scheme, 0)
+        # AB schemes: two slots of kept −N (the newest in slot _new), _count of them valid, for step _ab_dt
+        self._keep = np.stack([grid.real_array(2), grid.real_array(2)]) if self._order else None
+        self._new, self._count, self._ab_dt = 0, 0, None
         self._nokeep = np.zeros((2, 1, 1))
-        self._ab2_dt = None
         self.max_u = 0.0
         self.inv_d2 = projection_table(grid)
         self._tables_dt = None
@@ -122,9 +124,12 @@ class Fluid:
         fx, fy = (force[0], force[1]) if has_f else (self._nof, self._nof)
         g = self.grid
         kernel = advection_rhs_mac if g.staggered else advection_rhs
-        keep = self._keep if mode != PLAIN else self._nokeep
+        if mode == PLAIN:
+            k1 = k2 = self._nokeep
+        else:   # newest kept −N, the older one; the new −N(uⁿ) overwrites the older
+            k1, k2 = self._keep[self._new], self._keep[1 - self._new]
         self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
-                   keep, mode, consume)
+                   k1, k2, k2, mode, consume)
         self.plans.forward_all()
         return self._rowmax.max()
 
@@ -163,7 +168,7 @@ class Fluid:
     def step(self, dt, force=None):
         """One step of the scheme chosen at construction (SCHEMES); `force` (f½/1, on the grid) is left zeroed.
         Afterwards u = uⁿ⁺¹ and u_half = the
-        velocity the structure moves with over the step (midpoint: u½; ab2: ½(uⁿ + uⁿ⁺¹), the same field in
+        velocity the structure moves with over the step (midpoint: u½; ab2, ab3: ½(uⁿ + uⁿ⁺¹), the same field in
         Stokes flow)."""
         self._step(self, dt, force)
 
@@ -172,33 +177,40 @@ class Fluid:
         self.half_step(dt, force)
         self.full_step(dt, force)
 
-    def step_ab2(self, dt, force=None):
-        """The midpoint scheme with N at the midpoint extrapolated, 3/2 N(uⁿ) − 1/2 N(uⁿ⁻¹) (Adams-Bashforth 2),
-        so the half step is not needed: 4 real FFTs, 1 advection pass. Viscosity (Crank-Nicolson), force
-        and projection are those of the full step, and ½(uⁿ + uⁿ⁺¹) equals the midpoint scheme's u½ when N = 0.
-        The first step (and any step after Δt changes) is a midpoint step that keeps N(uⁿ)."""
-        if self._ab2_dt != dt:
+    def step_ab(self, dt, force=None):
+        """The midpoint scheme with N at the midpoint extrapolated by Adams-Bashforth (ab2: 3/2 Nⁿ − 1/2 Nⁿ⁻¹;
+        ab3: 23/12 Nⁿ − 16/12 Nⁿ⁻¹ + 5/12 Nⁿ⁻²), so the half step is not needed: 4 real FFTs, 1 advection
+        pass. Viscosity (Crank-Nicolson), force and projection are those of the full step; ½(uⁿ + uⁿ⁺¹) equals
+        the midpoint scheme's u½ when N = 0. The first step (and any step after Δt changes) is a midpoint step
+        that keeps N(uⁿ); ab3 takes one ab2 step before it has two kept fields."""
+        if self._ab_dt != dt:
+            self._count, self._ab_dt = 0, dt
+        if self._count == 0:
             self.half_step(dt, force, KEEP)
             self.full_step(dt, force)
-            self._ab2_dt = dt
-            return
-        self.max_u = self._rhs(self.u, force, AB2, consume=True)
-        self._full(dt)
-        self.plans.inverse_all("u_half")
-        self._rows(swap_mean, self.u, self.u_half)
+        else:
+            mode = AB3 if self._order == 3 and self._count >= 2 else AB2
+            self.max_u = self._rhs(self.u, force, mode, consume=True)
+            self._full(dt)
+            self.plans.inverse_all("u_half")
+            self._rows(swap_mean, self.u, self.u_half)
+        self._new = 1 - self._new
+        self._count = min(self._count + 1, self._order - 1)
 
     def history(self):
         """State beyond (û, u) the next step depends on (checkpoints)."""
         if self._keep is None:
             return {}
-        return {"keep": self._keep.copy(), "ab2_dt": np.array(np.nan if self._ab2_dt is None else self._ab2_dt)}
+        return {"keep": self._keep.copy(), "slots": np.array([self._new, self._count]),
+                "ab_dt": np.array(np.nan if self._ab_dt is None else self._ab_dt)}
 
     def load_history(self, s):
         if self._keep is None:
             return
         self._keep[...] = s["keep"]
-        dt = float(s["ab2_dt"])
-        self._ab2_dt = None if np.isnan(dt) else dt
+        self._new, self._count = (int(x) for x in s["slots"])
+        dt = float(s["ab_dt"])
+        self._ab_dt = None if np.isnan(dt) else dt
 
     def pressure(self):
         """Pressure of the last full step on the grid (requires store_pressure)."""
@@ -231,4 +243,4 @@ class Fluid:
         return float(np.median(samples))
 
 
-SCHEMES = {"midpoint": Fluid.step_midpoint, "ab2": Fluid.step_ab2}
+SCHEMES = {"midpoint": Fluid.step_midpoint, "ab2": Fluid.step_ab, "ab3": Fluid.step_ab}

@@ -12,7 +12,7 @@ from .timestep import check_state
 class FluidModel:
     """Navier-Stokes alone: no structure, no spreading, no force array."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab2"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3"):
         self.grid = grid
         self.fluid = Fluid(grid, rho, mu, store_pressure, scheme)
         self.t, self.steps, self.dt = 0.0, 0, 0.0
@@ -54,12 +54,12 @@ class FluidModel:
 
 class IBModel(FluidModel):
     """Immersed boundary on the periodic fluid (Peskin 2002 §7):
-    X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  uⁿ⁺¹ from the fluid step (scheme: midpoint or ab2);
+    X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  uⁿ⁺¹ from the fluid step (scheme: ab3, ab2 or midpoint);
     Xⁿ⁺¹ = Xⁿ + Δt·J(X½)u½ (u½: the fluid step's structure velocity). `drivers` (e.g. the FHN muscles) run
     before the forces each step."""
 
     def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False,
-                 scheme="ab2"):
+                 scheme="ab3"):
         super().__init__(grid, rho, mu, store_pressure, scheme)
         self.structure, self.forces, self.drivers = structure, list(forces), list(drivers)
         self.kid = delta.kernel_id(kernel)

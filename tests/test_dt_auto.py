@@ -38,11 +38,12 @@ CASES = {
 }
 
 
-# the same structural limit holds for both time schemes (the structure's velocity ½(uⁿ + uⁿ⁺¹) of ab2 is the
-# midpoint's u½ in Stokes flow): the default (ab2) runs the whole matrix, midpoint two cases of it
-CASES["ellipse-64-staggered-midpoint"] = {**ellipse(64), "time": {"t_end": 1.5, "scheme": "midpoint"}}
-CASES["racetrack-64-Wo30-stiff100-midpoint"] = {**racetrack(womersley=30.0, stiffness=100.0),
-                                                "time": {"t_end": 0.25, "scheme": "midpoint"}}
+# the same structural limit holds for every time scheme (the structure's velocity ½(uⁿ + uⁿ⁺¹) of ab2 and ab3
+# is the midpoint's u½ in Stokes flow): the default (ab3) runs the whole matrix, the others two cases of it
+for _scheme in ("midpoint", "ab2"):
+    CASES[f"ellipse-64-staggered-{_scheme}"] = {**ellipse(64), "time": {"t_end": 1.5, "scheme": _scheme}}
+    CASES[f"racetrack-64-Wo30-stiff100-{_scheme}"] = {**racetrack(womersley=30.0, stiffness=100.0),
+                                                      "time": {"t_end": 0.25, "scheme": _scheme}}
 
 
 def with_dt(raw, dt):

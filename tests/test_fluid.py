@@ -130,7 +130,7 @@ def _sheared_vortices(fl, steps, dt):
 
 
 @pytest.mark.parametrize("layout", LAYOUTS)
-@pytest.mark.parametrize("scheme", ["midpoint", "ab2"])
+@pytest.mark.parametrize("scheme", ["midpoint", "ab2", "ab3"])
 def test_nonlinear_flow_second_order_in_time(scheme, layout):
     """Every time scheme is second order in Δt on a flow with strong advection (max |u| ≈ 1.8, ν = 0.01,
     T = 1, N = 32 fixed; reference Δt = T/512). A first-order extrapolation of N (say Nⁿ alone) fails."""

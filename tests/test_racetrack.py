@@ -117,7 +117,7 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert not ckpt.exists()
 
 
-@pytest.mark.parametrize("scheme", ["midpoint", "ab2"])
+@pytest.mark.parametrize("scheme", ["midpoint", "ab2", "ab3"])
 def test_state_round_trip_continues_bitwise(scheme):
     """Model state saved after k steps and loaded into a fresh model continues exactly like the uninterrupted
     run (ab2: the kept −N(uⁿ⁻¹) is part of the state), and the force grid is zero between steps (the fluid

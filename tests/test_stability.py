@@ -25,3 +25,13 @@ def test_bisection_brackets_the_limit():
     assert r["auto_stable"] == 1
     assert ok["dt"] <= r["largest_stable_dt"] < r["smallest_unstable_dt"] <= 16 * ok["dt"] or \
         math.isnan(r["smallest_unstable_dt"])
+
+
+def test_default_scheme_survives_many_beats_at_the_largest_womersley():
+    """Wo = 1000 (the schema's upper end), N = 128, dt: auto, 8 beats: the default scheme (ab3, dissipative on
+    the imaginary axis up to |λΔt| = 0.72) completes with CFL < 0.5. ab2, which grows there (1 + 9e-3 per step
+    at λΔt = 0.4), blows up at step ≈ 29 800 (t = 5.8) of this run; the midpoint scheme completes (CFL 0.44)."""
+    r = attempt({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1000.0, "beats": {"min": 8}},
+                 "grid": {"n": 128}, "time": {"t_end": 8.0}, "output": {"every": 50}})
+    assert r["completed"] == 1, r["reason"]
+    assert r["max_cfl"] < 0.5
