@@ -103,6 +103,8 @@ class Fluid:
         self._keep = np.stack([grid.real_array(2), grid.real_array(2)]) if self._order else None
         self._new, self._count, self._ab_dt = 0, 0, None
         self._nokeep = np.zeros((2, 1, 1))
+        if self._order:   # load or compile the AB-only kernel now, not inside the timed steps
+            swap_mean(np.zeros((2, 1, 1)), np.zeros((2, 1, 1)), 0, 1)
         self.max_u = 0.0
         self.inv_d2 = projection_table(grid)
         self._tables_dt = None
