@@ -17,7 +17,7 @@ MAX_ORDER = 4.0      # an observed order above this (or <= 0) is not trusted for
 def last_beat(path):
     """(the run's mean U* (its averaging window: the last beat, or batch means for statistics cases) and 95 %
     half-width, U* on a phase grid over the last beat, wall time without compilation, N, dt, wall seconds per
-    beat, threads)."""
+    beat, threads, the interval's method: 'periodic residual' or 'batch_means ...')."""
     with xr.open_dataset(path) as ds:
         n = int(ds.attrs["beats_used"])
         t, u = ds.time.values, ds.u_star.values
@@ -29,7 +29,8 @@ def last_beat(path):
         per_beat = float(ds.attrs["seconds_per_step"]) * round(1.0 / (float(ds.attrs["dt"]) * cfg["scene"]["frequency"]))
         mean = float(ds.attrs.get("mean_u_star", u[sel].mean()))
         return ((mean, float(ds.attrs.get("ci95_u_star", np.nan))), wave, wall, cfg["grid"]["n"],
-                float(ds.attrs["dt"]), per_beat, int(cfg["grid"].get("threads", 1)))
+                float(ds.attrs["dt"]), per_beat, int(cfg["grid"].get("threads", 1)),
+                str(ds.attrs.get("stat_method", "")))
 
 
 def richardson(values, ratio=2.0):
@@ -47,10 +48,10 @@ def table(entries):
     """entries: dicts with case, path ('N' or 'dt'), level, file. Returns the work-precision table."""
     rows = []
     for e in entries:
-        (m, ci), wave, wall, n, dt, per_beat, threads = last_beat(e["file"])
+        (m, ci), wave, wall, n, dt, per_beat, threads, method = last_beat(e["file"])
         rows.append({**{k: v for k, v in e.items() if k != "file"}, "N": n, "dt": dt, "wall_time_s": wall,
                      "seconds_per_beat": per_beat, "threads": threads, "mean_u_star": m, "ci95_u_star": ci,
-                     "_wave": wave})
+                     "stat_method": method, "_wave": wave})
     df = pd.DataFrame(rows)
     out = []
     for (case, path), g in df.groupby(["case", "path"], sort=False):
@@ -63,7 +64,7 @@ def table(entries):
             out.append({"case": case, "path": path, "level": r["level"], "N": r["N"], "dt": r["dt"],
                         "wall_time_s": r["wall_time_s"], "seconds_per_beat": r["seconds_per_beat"],
                         "threads": r["threads"], "mean_u_star": r["mean_u_star"], "ci95_u_star": r["ci95_u_star"],
-                        "err_mean_vs_finest": abs(r["mean_u_star"] - fine["mean_u_star"]),
+                        "stat_method": r["stat_method"], "err_mean_vs_finest": abs(r["mean_u_star"] - fine["mean_u_star"]),
                         "err_mean_vs_richardson": abs(r["mean_u_star"] - ext),
                         "rel_l2_ustar_vs_finest": l2, "observed_order": p, "richardson_mean": ext})
     return pd.DataFrame(out)

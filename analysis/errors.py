@@ -9,7 +9,10 @@ import pandas as pd
 
 def case_errors(conv, n_default):
     """Per convergence case (D, Wo): resolution error of the mean U* at the default N and dt, the sum of the N
-    path's and the dt path's |mean − Richardson limit| (the finest run when no order could be observed)."""
+    path's and the dt path's |mean − Richardson limit| (the finest run when no order could be observed).
+    Where the levels are statistical estimates (batch means of a non-periodic flow: stat_method 'batch...'),
+    the difference of two means is itself uncertain, so its 95 % half-width √(c_N² + c_ref²) is added (an
+    upper bound at 95 %, not the measured difference alone, which may be small by chance)."""
     out = []
     for case, g in conv.groupby("case", sort=False):
         parts = dict(p.split("=") for p in case.replace(" ", "").split(","))
@@ -19,14 +22,22 @@ def case_errors(conv, n_default):
             continue
         e = float(n_row.err_mean_vs_richardson.iloc[0])
         finer = g[(g.path == "N") & (g.N > n_default)]
+        ref = finer.sort_values("N").iloc[-1] if len(finer) else None
         if not len(finer):               # the default N is the finest level: the next coarser one bounds it
             coarser = g[(g.path == "N") & (g.N < n_default)].sort_values("N")
-            e = abs(float(n_row.mean_u_star.iloc[0]) - float(coarser.mean_u_star.iloc[-1])) if len(coarser) else math.nan
+            ref = coarser.iloc[-1] if len(coarser) else None
+            e = abs(float(n_row.mean_u_star.iloc[0]) - float(ref.mean_u_star)) if ref is not None else math.nan
+        if ref is not None and _statistical(n_row.iloc[0]) and _statistical(ref):
+            e += math.hypot(float(n_row.ci95_u_star.iloc[0]), float(ref.ci95_u_star))
         e += float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else 0.0
         levels = sorted(g[g.path == "N"].N)
         out.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case, "error": e,
                     "levels": "N=" + "/".join(map(str, levels))})
     return pd.DataFrame(out)
+
+
+def _statistical(row):
+    return str(row.get("stat_method", "")).startswith("batch")
 
 
 def resolution_error(D, Wo, cases):

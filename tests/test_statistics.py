@@ -112,3 +112,17 @@ def test_the_finest_convergence_data_replace_the_n_path():
     row = cases.set_index("case").loc["D=100, Wo=1"]
     assert row.error == pytest.approx(0.016 + 0.006) and row.levels == "N=128/256/512"
     assert cases.set_index("case").loc["D=0.1, Wo=1"].error == pytest.approx(0.02 + 0.001)   # unchanged
+
+
+def test_statistical_case_error_includes_the_uncertainty_of_the_difference():
+    """A convergence case of a non-periodic flow compares two batch-means estimates: its resolution error is
+    |Δ| + √(c_N² + c_ref²), so a difference that is small by chance does not shrink the error bars; periodic
+    cases keep the measured difference."""
+    conv = conv_table().assign(ci95_u_star=0.002, stat_method="periodic residual")
+    wo10 = conv.case == "D=100, Wo=10"
+    conv.loc[wo10, "stat_method"] = "batch_means (batch 4 beats, 5 batches)"
+    conv.loc[wo10 & (conv.N == 128), "ci95_u_star"] = 0.18
+    conv.loc[wo10 & (conv.N == 256) & (conv.path == "N"), "ci95_u_star"] = 0.24
+    cases = case_errors(conv, 128).set_index("case")
+    assert cases.loc["D=100, Wo=10", "error"] == pytest.approx(0.3 + 0.3)      # |Δ| + hypot(0.18, 0.24)
+    assert cases.loc["D=100, Wo=1", "error"] == pytest.approx(0.01 + 0.006)    # periodic: no extra term
