@@ -72,11 +72,13 @@ convergence:
   cases:                              # reference cases (default stiffness); per case n, dt_factors, beats
     - {D: 100.0, Wo: 1.0}
     - {D: 0.1, Wo: 1.0}
+    - {D: 100.0, Wo: 3.0}             # the periodic Wo = 3 rows get their own case (else Wo = 10 bounds them)
+    - {D: 0.1, Wo: 3.0}
     - {D: 100.0, Wo: 10.0, n: [128, 256], dt_factors: [1.0], beats: 21, statistics: batch}
   n: [64, 128, 256]
   dt_factors: [1.0, 0.5, 0.25]        # × the auto step, at the default N
   beats: 3                            # fixed beat count for every refinement run
-  threads_from_n: 512                 # 2 threads buy 1.09x at N = 256: one core per run below 512
+  threads_from_n: 512                 # 2 threads buy nothing at N = 256 (ab3): one core per run below 512
   fhn_dx: [4.0, 2.0, 1.0, 0.5, 0.25]  # FHN cable refinement (D = 100 and D = 1, FHN length units)
   fhn_dt: [0.1, 0.05, 0.025, 0.0125]  # FHN step (FHN time units)
 
