@@ -8,7 +8,7 @@ inside the loop (tracemalloc), and peak resident memory.
 Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab3`: the schemes' timing blocks
 alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
 Wo = 1) with dt: auto, ms per step,
-its ratio to the 8-FFT time, the share of each phase of the step (instrumented run), steps per beat and wall
+its ratio to the 8-FFT time (median of paired step blocks and FFT probes), the share of each phase of the step (instrumented run), steps per beat and wall
 seconds per beat (steps per beat × ms per step)."""
 import argparse
 import contextlib
@@ -111,14 +111,17 @@ def racetrack_rows(n, threads, schemes, repeats):
     cases = [racetrack_case(n, threads, s) for s in schemes]
     steps = max(20, int(2e6 / n**2))
     samples = [[] for _ in cases]
-    for _ in range(repeats):
+    ffts = [[] for _ in cases]
+    for _ in range(repeats):           # step blocks and FFT probes alternate: their ratio is paired
         for k, (scene, sim) in enumerate(cases):
             samples[k].append(time_steps(scene.model, sim.dt, steps, 1))
+            ffts[k].append(scene.model.fluid.fft_time_probe(repeats=max(10, steps // 4)))
     rows = []
     for k, (scene, sim) in enumerate(cases):
         m, dt = scene.model, sim.dt
         t_step = float(np.median(samples[k]))
-        t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
+        t_fft = float(np.median(ffts[k]))
+        step_fft = float(np.median(np.array(samples[k]) / np.array(ffts[k])))
         acc = {}
         with phase_timer(m, acc):
             t0 = time.perf_counter()
@@ -128,7 +131,7 @@ def racetrack_rows(n, threads, schemes, repeats):
         share = [100 * acc.get(p, 0.0) / total for p in PHASES]
         per_beat = round(scene.period / dt)
         ratio = float(np.median(np.array(samples[0]) / np.array(samples[k])))
-        rows.append((n, threads, schemes[k], m.structure.nb, 1e3 * t_step, 1e3 * t_fft, t_step / t_fft, *share,
+        rows.append((n, threads, schemes[k], m.structure.nb, 1e3 * t_step, 1e3 * t_fft, step_fft, *share,
                      100 - sum(share), per_beat, per_beat * t_step, sim.binding, ratio))
     return rows
 
