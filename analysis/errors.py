@@ -21,11 +21,10 @@ def case_errors(conv, n_default):
         if not len(n_row):
             continue
         e = float(n_row.err_mean_vs_richardson.iloc[0])
-        finer = g[(g.path == "N") & (g.N > n_default)]
-        ref = finer.sort_values("N").iloc[-1] if len(finer) else None
+        finer = g[(g.path == "N") & (g.N > n_default)].sort_values("N")
+        coarser = g[(g.path == "N") & (g.N < n_default)].sort_values("N")
+        ref = finer.iloc[-1] if len(finer) else (coarser.iloc[-1] if len(coarser) else None)
         if not len(finer):               # the default N is the finest level: the next coarser one bounds it
-            coarser = g[(g.path == "N") & (g.N < n_default)].sort_values("N")
-            ref = coarser.iloc[-1] if len(coarser) else None
             e = abs(float(n_row.mean_u_star.iloc[0]) - float(ref.mean_u_star)) if ref is not None else math.nan
         if ref is not None and _statistical(n_row.iloc[0]) and _statistical(ref):
             e += math.hypot(float(n_row.ci95_u_star.iloc[0]), float(ref.ci95_u_star))

@@ -1,10 +1,10 @@
 """Skew-symmetric advection right-hand sides r = f/ρ − N(u), N(u) = ½[(u·∇)u + ∇·(uu)], on the collocated
 and the staggered (MAC) grid, row blocks j0 ≤ j < j1, and the Adams-Bashforth extrapolation of N.
 
-`mode` selects what is done with N (the kept fields hold −N): PLAIN nothing; KEEP write −N(uⁿ) into `kn`
+`mode` selects what is done with N (the kept fields hold −N): PLAIN nothing; KEEP write −N(uⁿ) into k2
 (start-up of the AB schemes); AB2 use 3/2 N(uⁿ) − 1/2 N(uⁿ⁻¹) (−N(uⁿ⁻¹) in k1); AB3 use
-23/12 N(uⁿ) − 16/12 N(uⁿ⁻¹) + 5/12 N(uⁿ⁻²) (−N(uⁿ⁻²) in k2); AB2 and AB3 also write −N(uⁿ) into kn, which
-may be k1 or k2 (each element is read before it is written).
+23/12 N(uⁿ) − 16/12 N(uⁿ⁻¹) + 5/12 N(uⁿ⁻²) (−N(uⁿ⁻²) in k2). Every mode but PLAIN then overwrites k2, the
+oldest field, with −N(uⁿ) (each element is read before it is written).
 `consume`: the force's last use in the step; it is zeroed as it is read (no separate clearing pass)."""
 from numba import njit
 
@@ -12,7 +12,7 @@ PLAIN, KEEP, AB2, AB3 = 0, 1, 2, 3
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, knx, kny, mode, consume):
+def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, mode, consume):
     """rxj, ryj hold −N on entry; apply the mode, then add f/ρ (and zero f if `consume`)."""
     n = rxj.shape[0]
     if mode == AB3:
@@ -20,19 +20,19 @@ def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, knx,
             mx, my = rxj[i], ryj[i]
             rxj[i] = (23.0 * mx - 16.0 * k1x[i] + 5.0 * k2x[i]) * (1.0 / 12.0)
             ryj[i] = (23.0 * my - 16.0 * k1y[i] + 5.0 * k2y[i]) * (1.0 / 12.0)
-            knx[i] = mx
-            kny[i] = my
+            k2x[i] = mx
+            k2y[i] = my
     elif mode == AB2:
         for i in range(n):
             mx, my = rxj[i], ryj[i]
             rxj[i] = 1.5 * mx - 0.5 * k1x[i]
             ryj[i] = 1.5 * my - 0.5 * k1y[i]
-            knx[i] = mx
-            kny[i] = my
+            k2x[i] = mx
+            k2y[i] = my
     elif mode == KEEP:
         for i in range(n):
-            knx[i] = rxj[i]
-            kny[i] = ryj[i]
+            k2x[i] = rxj[i]
+            k2y[i] = ryj[i]
     if has_force and consume:
         for i in range(n):
             rxj[i] += fxj[i] * inv_rho
@@ -46,11 +46,10 @@ def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, knx,
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j):
+def _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j):
     fxj, fyj = (fx[j], fy[j]) if has_force else (fx[0], fy[0])
     r = j if mode != PLAIN else 0
-    _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1[0, r], k1[1, r], k2[0, r], k2[1, r], kn[0, r],
-                kn[1, r], mode, consume)
+    _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1[0, r], k1[1, r], k2[0, r], k2[1, r], mode, consume)
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -63,7 +62,7 @@ def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, kn, mode, consume, j0, j1):
+def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, mode, consume, j0, j1):
     """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
@@ -75,7 +74,7 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, k
             _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, i - 1, i + 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
-        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j)
+        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))
@@ -104,7 +103,7 @@ def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
 
 
 @njit(cache=True, fastmath=True, nogil=True)
-def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, kn, mode, consume, j0, j1):
+def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, mode, consume, j0, j1):
     """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h); second-order averages.
     Row views, the periodic columns apart, the mode and force and the max in their own passes."""
     n = u.shape[0]
@@ -126,7 +125,7 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k
                               vS[ip], uN[im], c2, c1)
             rxj[i] = -nx
             ryj[i] = -ny
-        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, kn, mode, consume, j)
+        _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
         m = 0.0
         for i in range(n):
             m = max(m, abs(u0[i]), abs(v0[i]))

@@ -7,9 +7,9 @@ inside the loop (tracemalloc), and peak resident memory.
 
 Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab3`: the schemes' timing blocks
 alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
-Wo = 1) with dt: auto, ms per step,
-its ratio to the 8-FFT time (median of paired step blocks and FFT probes), the share of each phase of the step (instrumented run), steps per beat and wall
-seconds per beat (steps per beat × ms per step)."""
+Wo = 1) with dt: auto, ms per step, its ratio to the 8-FFT time (median of paired step blocks and FFT probes),
+the share of each phase of the step (instrumented run), steps per beat and wall seconds per beat (steps per
+beat × ms per step)."""
 import argparse
 import contextlib
 import resource
@@ -95,14 +95,16 @@ def phase_timer(model, acc):
 PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
 
 
-def racetrack_case(n, threads, scheme):
+def racetrack_case(n, threads, scheme, warm=20):
+    """The default racetrack (D = 100, Wo = 1, dt: auto) and its Simulation, after `warm` steps (compile, leave
+    the start-up transient)."""
     from .config import resolve
     from .run import prepare
     cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
                    "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0, "scheme": scheme}})
     scene, sim = prepare(cfg)
-    for _ in range(20):
-        scene.model.step(sim.dt)                # compile, leave the start-up transient
+    for _ in range(warm):
+        scene.model.step(sim.dt)
     return scene, sim
 
 

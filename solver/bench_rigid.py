@@ -13,17 +13,10 @@ import time
 
 import numpy as np
 
-from .dt_estimate import LinearisedIB, largest_eigenvalue
+from .bench import racetrack_case
+from .config import COMMON
+from .dt_estimate import LinearisedIB, largest_eigenvalue, peak_stiffness
 from .forces import Targets
-
-
-def setup(n):
-    from .config import resolve
-    from .run import prepare
-    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0}, "grid": {"n": n},
-                   "time": {"t_end": 1.0}})
-    scene, sim = prepare(cfg)
-    return scene, sim, cfg["time"]["safety"]
 
 
 def conjugate_gradient(apply, b, tol, max_iter=500):
@@ -45,7 +38,7 @@ def conjugate_gradient(apply, b, tol, max_iter=500):
 
 
 def rows(n, ratios, repeats):
-    scene, sim, safety = setup(n)
+    scene, sim = racetrack_case(n, 1, COMMON["time"]["scheme"].default, warm=0)
     m = scene.model
     targets = [f for f in m.forces if isinstance(f, Targets)]
     T = np.concatenate([f.idx for f in targets])
@@ -62,12 +55,8 @@ def rows(n, ratios, repeats):
     rng = np.random.default_rng(0)
     lam_t, _ = largest_eigenvalue(op, targets, rng.standard_normal(G.shape))
     # the rest of the structure (supports still holding it at the targets, muscles at their peak)
-    saved = [(f, f.stiffness.copy()) for f in m.forces if isinstance(f, Targets) or hasattr(f, "max_stiffness")]
-    for f, _ in saved:
-        f.stiffness[...] = 0.0 if isinstance(f, Targets) else f.max_stiffness
-    lam_rest, _ = largest_eigenvalue(op, m.forces, rng.standard_normal(G.shape))
-    for f, k in saved:
-        f.stiffness[...] = k
+    with peak_stiffness(m.forces, zero=targets):
+        lam_rest, _ = largest_eigenvalue(op, m.forces, rng.standard_normal(G.shape))
     dt_t, dt_rest = 2 / np.sqrt(lam_t), 2 / np.sqrt(lam_rest)
     for _ in range(200):
         m.step(sim.dt)
@@ -95,7 +84,7 @@ def rows(n, ratios, repeats):
                    conjugate_gradient(lambda v: v + c * mobility(v), b, 1e-8)) for k, b in rhs.items()}
         steps = round(period / (r * dt_t))
         out.append((n, len(T), r, 1 + r * r, its, cost, steps, steps * (1 + its["flow"][0] * cost), explicit))
-    allowed = safety * dt_rest / dt_t
+    allowed = COMMON["time"]["safety"].default * dt_rest / dt_t
     return out, allowed
 
 

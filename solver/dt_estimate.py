@@ -15,6 +15,8 @@ holds the matrix).
 converges quadratically); each iteration is one linearised force evaluation (central differences), one
 spread, 4 real FFTs, one spectral projection and one interpolation — about half a fluid step. Springs that
 are re-stiffened during the run (muscles) enter at their `max_stiffness`."""
+import contextlib
+
 import numpy as np
 
 from . import delta
@@ -87,13 +89,24 @@ def largest_eigenvalue(op, models, V, iterations=400, tol=1e-5):
     return lam, V
 
 
+@contextlib.contextmanager
+def peak_stiffness(models, zero=()):
+    """Springs that are re-stiffened during the run (muscles) at their `max_stiffness`, the models in `zero`
+    at stiffness 0, restored on exit."""
+    saved = [(f, f.stiffness.copy()) for f in models if hasattr(f, "max_stiffness") or f in zero]
+    for f, _ in saved:
+        f.stiffness[...] = 0.0 if f in zero else f.max_stiffness
+    try:
+        yield
+    finally:
+        for f, k in saved:
+            f.stiffness[...] = k
+
+
 def structural_dt(model, seed=0):
     """{'_combined': Δt*, <model carrying most of the dominant mode's energy>: Δt*, '_eigenvalue': λ} or {}."""
     models = [f for f in model.forces]
-    saved = [(f, f.stiffness.copy()) for f in models if hasattr(f, "max_stiffness")]
-    for f, _ in saved:
-        f.stiffness[...] = f.max_stiffness
-    try:
+    with peak_stiffness(models):
         op = LinearisedIB(model)
         V = np.random.default_rng(seed).standard_normal(op.X0.shape)
         lam, V = largest_eigenvalue(op, models, V)
@@ -101,8 +114,5 @@ def structural_dt(model, seed=0):
             return {}
         dt = 2.0 / np.sqrt(lam)
         shares = {f.name: float(np.vdot(V, op.stiffness(V, [f], np.zeros_like(V)))) for f in models}
-    finally:
-        for f, k in saved:
-            f.stiffness[...] = k
     dominant = max(shares, key=shares.get)
     return {"_combined": float(dt), dominant: float(dt), "_eigenvalue": float(lam)}

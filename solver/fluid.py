@@ -10,6 +10,8 @@ from numba import njit
 from .advection import AB2, AB3, KEEP, PLAIN, advection_rhs, advection_rhs_mac, swap_mean
 from .grid import FFTPlans
 
+SCHEMES = {"midpoint": 0, "ab2": 2, "ab3": 3}   # time scheme -> Adams-Bashforth order of N (0: none)
+
 
 @njit(cache=True, fastmath=True, nogil=True)
 def spectral_half(uh, rh, out_inv, ax, ay, inv_d2, visc, half_dt, j0, j1):
@@ -82,7 +84,8 @@ class Fluid:
         if scheme not in SCHEMES:
             raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
-        self.scheme, self._step = scheme, SCHEMES[scheme]
+        self.scheme, self._order = scheme, SCHEMES[scheme]
+        self._step = Fluid.step_ab if self._order else Fluid.step_midpoint
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
         self._rowmax = np.zeros(grid.n)
@@ -98,7 +101,6 @@ class Fluid:
         self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
         self._scale = 1.0 / grid.n**2
         self._nof = np.zeros((1, 1))
-        self._order = {"ab2": 2, "ab3": 3}.get(scheme, 0)
         # AB schemes: two slots of kept −N (the newest in slot _new), _count of them valid, for step _ab_dt
         self._keep = np.stack([grid.real_array(2), grid.real_array(2)]) if self._order else None
         self._new, self._count, self._ab_dt = 0, 0, None
@@ -131,7 +133,7 @@ class Fluid:
         else:   # newest kept −N, the older one; the new −N(uⁿ) overwrites the older
             k1, k2 = self._keep[self._new], self._keep[1 - self._new]
         self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
-                   k1, k2, k2, mode, consume)
+                   k1, k2, mode, consume)
         self.plans.forward_all()
         return self._rowmax.max()
 
@@ -168,10 +170,9 @@ class Fluid:
                    self._grow, self._shrink, dt, self.rho, self._scale)
 
     def step(self, dt, force=None):
-        """One step of the scheme chosen at construction (SCHEMES); `force` (f½/1, on the grid) is left zeroed.
-        Afterwards u = uⁿ⁺¹ and u_half = the
-        velocity the structure moves with over the step (midpoint: u½; ab2, ab3: ½(uⁿ + uⁿ⁺¹), the same field in
-        Stokes flow)."""
+        """One step of the scheme chosen at construction (SCHEMES); `force` (f½ on the grid) is left zeroed.
+        Afterwards u = uⁿ⁺¹ and u_half = the velocity the structure moves with over the step (midpoint: u½;
+        ab2, ab3: ½(uⁿ + uⁿ⁺¹), the same field in Stokes flow)."""
         self._step(self, dt, force)
 
     def step_midpoint(self, dt, force=None):
@@ -244,5 +245,3 @@ class Fluid:
             samples.append(total)
         return float(np.median(samples))
 
-
-SCHEMES = {"midpoint": Fluid.step_midpoint, "ab2": Fluid.step_ab, "ab3": Fluid.step_ab}
