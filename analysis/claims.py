@@ -7,7 +7,7 @@ renders that as a markdown table (x: the verdict table or the results table).
 
 Rows: the finest N per (variant, D, Wo, stiffness); variant "base" and stiffness 1 unless a claim says
 otherwise (no `variant` column: all rows base; no `stiffness` column: all rows stiffness 1). The error of a
-mean is `error_u_star` (else resolution_error + ci95_u_star, else unknown). A comparison of two means is
+mean is `error_u_star` (else resolution_error + stat_error_u_star, else unknown). A comparison of two means is
 decided when the difference exceeds the summed errors; within them, with an unknown (NaN) error, or with a
 point whose `reproducible` == 0 it is open. Quantities without an error estimate (spectral fraction, backflow
 fraction) are decided only beyond a stated factor. A claim made per Wo (or per D) is contradicted if any Wo is
@@ -46,8 +46,8 @@ def _prepare(df):
     if "stiffness" not in t:
         t["stiffness"] = 1.0
     err = t.get("error_u_star")
-    if err is None and {"resolution_error", "ci95_u_star"} <= set(t.columns):
-        err = t.resolution_error + t.ci95_u_star
+    if err is None and {"resolution_error", "stat_error_u_star"} <= set(t.columns):
+        err = t.resolution_error + t.stat_error_u_star
     t["err"] = np.nan if err is None else err.astype(float)
     t["rep"] = t["reproducible"] if "reproducible" in t else -1
     t = t.sort_values("N") if "N" in t else t

@@ -8,7 +8,9 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from solver.fhn import auto_dx
+from solver.fhn import Cable, FHNParams, auto_dx
+
+from .beats import summary
 
 PHASES = 400
 MAX_ORDER = 4.0      # an observed order above this (or <= 0) is not trusted for Richardson extrapolation
@@ -19,18 +21,17 @@ def last_beat(path):
     half-width, U* on a phase grid over the last beat, wall time without compilation, N, dt, wall seconds per
     beat, threads, the interval's method: 'periodic residual' or 'batch_means ...')."""
     with xr.open_dataset(path) as ds:
-        n = int(ds.attrs["beats_used"])
+        a = {**ds.attrs, **summary(ds)}
+        n = int(a["beats_used"])
         t, u = ds.time.values, ds.u_star.values
         sel = (t > n - 1) & (t <= n + 1e-12)
         phase = (np.arange(PHASES) + 0.5) / PHASES
         wave = np.interp(phase, t[sel] - (n - 1), u[sel])
-        cfg = json.loads(ds.attrs["config"])
-        wall = float(ds.attrs["seconds_per_step"]) * int(ds.attrs["steps"])
-        per_beat = float(ds.attrs["seconds_per_step"]) * round(1.0 / (float(ds.attrs["dt"]) * cfg["scene"]["frequency"]))
-        mean = float(ds.attrs.get("mean_u_star", u[sel].mean()))
-        return ((mean, float(ds.attrs.get("ci95_u_star", np.nan))), wave, wall, cfg["grid"]["n"],
-                float(ds.attrs["dt"]), per_beat, int(cfg["grid"].get("threads", 1)),
-                str(ds.attrs.get("stat_method", "")))
+        cfg = json.loads(a["config"])
+        wall = float(a["seconds_per_step"]) * int(a["steps"])
+        per_beat = float(a["seconds_per_step"]) * round(1.0 / (float(a["dt"]) * cfg["scene"]["frequency"]))
+        return ((float(a["mean_u_star"]), float(a["stat_error_u_star"])), wave, wall, cfg["grid"]["n"],
+                float(a["dt"]), per_beat, int(cfg["grid"]["threads"]), str(a["stat_method"]))
 
 
 def richardson(values, ratio=2.0):
@@ -50,7 +51,7 @@ def table(entries):
     for e in entries:
         (m, ci), wave, wall, n, dt, per_beat, threads, method = last_beat(e["file"])
         rows.append({**{k: v for k, v in e.items() if k != "file"}, "N": n, "dt": dt, "wall_time_s": wall,
-                     "seconds_per_beat": per_beat, "threads": threads, "mean_u_star": m, "ci95_u_star": ci,
+                     "seconds_per_beat": per_beat, "threads": threads, "mean_u_star": m, "stat_error_u_star": ci,
                      "stat_method": method, "_wave": wave})
     df = pd.DataFrame(rows)
     out = []
@@ -63,7 +64,7 @@ def table(entries):
             l2 = np.linalg.norm(r["_wave"] - fine["_wave"]) / max(np.linalg.norm(fine["_wave"]), 1e-30)
             out.append({"case": case, "path": path, "level": r["level"], "N": r["N"], "dt": r["dt"],
                         "wall_time_s": r["wall_time_s"], "seconds_per_beat": r["seconds_per_beat"],
-                        "threads": r["threads"], "mean_u_star": r["mean_u_star"], "ci95_u_star": r["ci95_u_star"],
+                        "threads": r["threads"], "mean_u_star": r["mean_u_star"], "stat_error_u_star": r["stat_error_u_star"],
                         "stat_method": r["stat_method"], "err_mean_vs_finest": abs(r["mean_u_star"] - fine["mean_u_star"]),
                         "err_mean_vs_richardson": abs(r["mean_u_star"] - ext),
                         "rel_l2_ustar_vs_finest": l2, "observed_order": p, "richardson_mean": ext})
@@ -71,7 +72,6 @@ def table(entries):
 
 
 def _front_speed(D, dx, dt, t1=20.0, t2=60.0):
-    from solver.fhn import Cable, FHNParams  # noqa: F401
     L = 400.0 if D >= 10 else 60.0
     c = Cable(FHNParams(D, stimulus=0.0), L, int(round(L / dx)), (0.0, 0.01), dt)
     c.v[c.s < 5 * math.sqrt(D)] = 1.0

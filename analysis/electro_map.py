@@ -14,7 +14,7 @@ import pandas as pd
 
 from solver.config import resolve
 from solver.scenes.fhn_cable import make_cable
-from solver.scenes.racetrack_stats import active_pulses
+from solver.scenes.racetrack_stop import active_pulses
 
 THRESHOLD = 0.3            # v level of the front and of an active region (as Cable.front, active_pulses)
 SPEED_WINDOW = (15.0, 30.0)  # FHN time units after the stimulus onset: the front is formed (7–8 √D past the

@@ -27,7 +27,7 @@ def case_errors(conv, n_default):
         if not len(finer):               # the default N is the finest level: the next coarser one bounds it
             e = abs(float(n_row.mean_u_star.iloc[0]) - float(ref.mean_u_star)) if ref is not None else math.nan
         if ref is not None and _statistical(n_row.iloc[0]) and _statistical(ref):
-            e += math.hypot(float(n_row.ci95_u_star.iloc[0]), float(ref.ci95_u_star))
+            e += math.hypot(float(n_row.stat_error_u_star.iloc[0]), float(ref.stat_error_u_star))
         e += float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else 0.0
         levels = sorted(g[g.path == "N"].N)
         out.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case, "error": e,
@@ -70,7 +70,7 @@ def load_convergence(convergence_csv=None, fine_csv=None):
 
 
 def attach(df, conv=None, n_default=128):
-    """Add resolution_error, resolution_case, error_u_star (= resolution_error + ci95_u_star) and, where the
+    """Add resolution_error, resolution_case, error_u_star (= resolution_error + stat_error_u_star) and, where the
     table has a replicate, reproducible: 1 if the two 95 % intervals overlap, 0 if not, -1 with one realisation
     (or an interval unknown)."""
     df = df.copy()
@@ -79,11 +79,11 @@ def attach(df, conv=None, n_default=128):
            for r in df.itertuples()]
     df["resolution_error"] = [e for e, _ in res]
     df["resolution_case"] = [c for _, c in res]
-    df["error_u_star"] = df.resolution_error + df.ci95_u_star
+    df["error_u_star"] = df.resolution_error + df.stat_error_u_star
     if "replicate_mean_u_star" in df:
         gap = (df.mean_u_star - df.replicate_mean_u_star).abs()
-        known = df[["mean_u_star", "ci95_u_star", "replicate_mean_u_star", "replicate_ci95_u_star"]].notna().all(axis=1)
-        df["reproducible"] = np.where(known, (gap <= df.ci95_u_star + df.replicate_ci95_u_star).astype(int), -1)
+        known = df[["mean_u_star", "stat_error_u_star", "replicate_mean_u_star", "replicate_stat_error_u_star"]].notna().all(axis=1)
+        df["reproducible"] = np.where(known, (gap <= df.stat_error_u_star + df.replicate_stat_error_u_star).astype(int), -1)
     else:
         df["reproducible"] = -1
     return df

@@ -27,7 +27,7 @@ def mean_table(df):
                 cells.append("")
                 continue
             r = r.iloc[0]
-            err = f"{r.error_u_star:.3f}" if np.isfinite(r.error_u_star) else f"{r.ci95_u_star:.3f}‡"
+            err = f"{r.error_u_star:.3f}" if np.isfinite(r.error_u_star) else f"{r.stat_error_u_star:.3f}‡"
             mark = ("*" if r.periodic_tolerance_met < 1 else "") + ("†" if r.reproducible == 0 else "")
             cells.append(f"{r.mean_u_star:+.3f} ± {err}{mark}")
         lines.append(f"| {Wo:g} | " + " | ".join(cells) + " |")

@@ -6,16 +6,18 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from solver.output import write_atomic
-
 from . import errors
+from .beats import summary
 from .waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
 
 PHASES = 100
 HARMONIC = 5
 COLUMNS = {
     "mean_u_star": ("1", "mean U* over the averaging window (stimulus spike included)"),
-    "ci95_u_star": ("1", "95 % statistical half-width of mean_u_star (batch means, or the periodicity residual)"),
+    "stat_error_u_star": ("1", "statistical error of mean_u_star: ci95_u_star for non-periodic runs, residual_u_star "
+                          "for periodic ones (stat_method says which)"),
+    "ci95_u_star": ("1", "95 % batch-means half-width of mean_u_star (NaN for a periodic run)"),
+    "residual_u_star": ("1", "periodicity residual |mean of last beat - mean of the one before| (NaN for batch means)"),
     "beats_in_mean": ("1", "beats in the averaging window"),
     "std_u_star": ("1", "standard deviation of U*(t) over the final beats"),
     "peak_forward_u_star": ("1", "peak forward U* over the final beats"),
@@ -53,9 +55,9 @@ DERIVED = {
     "backward_peaks": ("1", "peaks of backflow (U* < 0) in the phase-averaged beat (prominence >= 10 % of range)"),
     "backflow_fraction": ("1", "∫ max(-U*, 0) dt / ∫ |U*| dt over the averaging window"),
     "replicate_mean_u_star": ("1", "mean U* of the second realisation (NaN: none)"),
-    "replicate_ci95_u_star": ("1", "95 % half-width of the second realisation's mean"),
+    "replicate_stat_error_u_star": ("1", "statistical error of the second realisation's mean"),
     "resolution_error": ("1", "resolution error of mean U* from the convergence case named in resolution_case"),
-    "error_u_star": ("1", "total error of mean U*: resolution_error + ci95_u_star (NaN: unknown)"),
+    "error_u_star": ("1", "total error of mean U*: resolution_error + stat_error_u_star (NaN: unknown)"),
     "reproducible": ("1", "1: the two realisations' 95 % intervals overlap, 0: they do not, -1: one realisation"),
 }
 
@@ -64,7 +66,7 @@ def run_row(path):
     """One run's table row (attributes + waveform measures over its averaging window) and its phase-averaged
     beat on PHASES points."""
     with xr.open_dataset(path) as ds:
-        a = ds.attrs
+        a = {**ds.attrs, **summary(ds)}
         cfg = json.loads(a["config"])
         variant = os.path.basename(os.path.dirname(path))
         row = {"variant": "base" if variant == "runs" else variant, "D": cfg["scene"]["D"],
@@ -72,10 +74,10 @@ def run_row(path):
                "run": os.path.relpath(path, os.path.dirname(os.path.dirname(path)) if variant != "runs"
                                       else os.path.dirname(path))}
         row.update({k: float(a[k]) if k in a else np.nan for k in COLUMNS})
-        row["stop_reason"], row["stat_method"] = a["stop_reason"], a.get("stat_method", "")
+        row["stop_reason"], row["stat_method"] = a["stop_reason"], a["stat_method"]
         t, u = ds.time.values, ds.u_star.values
-        n, first = int(a["beats_used"]), int(a.get("mean_first_beat", max(int(a["beats_used"]) - 1, 0)))
-        T = 1.0 / cfg["scene"].get("frequency", 1.0)
+        n, first = int(a["beats_used"]), int(a["mean_first_beat"])
+        T = 1.0 / cfg["scene"]["frequency"]
         sel = (t > (first + 1e-9) * T) & (t <= (n + 1e-9) * T) if n >= 1 else t > 0
         wave = phase_average(t[sel], u[sel], PHASES, T) if sel.sum() > 1 else np.full(PHASES, np.nan)
         row.update({"hf_power_fraction": hf_power_fraction(u[sel], t[sel], HARMONIC, T),
@@ -94,13 +96,11 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     df = df[df.variant != "replicate"].sort_values(["variant", "D", "Wo", "stiffness"]).reset_index(drop=True)
     key = list(zip(df.D, df.Wo, df.stiffness))
     base = df.variant == "base"
-    for col, src in (("replicate_mean_u_star", "mean_u_star"), ("replicate_ci95_u_star", "ci95_u_star")):
+    for col, src in (("replicate_mean_u_star", "mean_u_star"), ("replicate_stat_error_u_star", "stat_error_u_star")):
         df[col] = [rep[src].get(k, np.nan) if b else np.nan for k, b in zip(key, base)]
     df = errors.attach(df, errors.load_convergence(convergence, convergence_fine), n_default)
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
-    tmp = csv_path + ".tmp"
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, csv_path)
+    df.to_csv(csv_path, index=False)
     b = df[df.variant == "base"]
     cols = {**COLUMNS, **DERIVED}
     ds = xr.Dataset(
@@ -116,5 +116,5 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     ds["stiffness"].attrs = {"units": "1", "long_name": "stiffness multiplier"}
     ds.attrs = {"title": "heartpump sweep: per-run metrics on D x Wo x stiffness (base runs; variants in the CSV)",
                 "Conventions": "CF-1.10", "runs": len(b), "N": ",".join(map(str, sorted(set(df.N))))}
-    write_atomic(ds, nc_path)
+    ds.to_netcdf(nc_path, engine="netcdf4")
     return df

@@ -5,6 +5,8 @@ import os
 import numpy as np
 import pandas as pd
 
+from . import claims
+
 FIGURE_RULES = {
     "fhn_waves": ("fig_fhn_waves", "FHN travelling waves for each D (fhn_cable runs: no fluid, no structure)."),
     "geometry": ("fig_geometry", "Racetrack geometry: stiff parts black, flexible red, pericardium blue, "
@@ -25,13 +27,17 @@ def _rule(name):
     return FIGURE_RULES[name]
 
 
-def md_table(df, cols, fmt="{:.4g}"):
-    cols = [c for c in cols if c in df]             # tables of older runs lack the newer columns
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, r in df[cols].iterrows():
-        lines.append("| " + " | ".join(fmt.format(v) if isinstance(v, (float, np.floating)) else str(v)
-                                       for v in r) + " |")
-    return "\n".join(lines)
+def md_table(df, cols, floatfmt=".4g"):
+    """The columns of `df` that exist, as a markdown table."""
+    return df[[c for c in cols if c in df]].to_markdown(index=False, floatfmt=floatfmt)
+
+
+def _lead(g):
+    """(best row, runner-up row, True if the best leads by more than the two errors) of a group by mean U*."""
+    g = g.sort_values("mean_u_star", ascending=False)
+    best, second = g.iloc[0], g.iloc[1]
+    err = best.get("error_u_star", np.nan) + second.get("error_u_star", np.nan)
+    return best, second, bool(np.isfinite(err) and best.mean_u_star - second.mean_u_star > err)
 
 
 def trends(df):
@@ -43,18 +49,23 @@ def trends(df):
     for Wo in wo_values:
         g = base[base.Wo == Wo]
         if len(g) > 1:
-            best = g.loc[g.mean_u_star.idxmax()]
-            winners.append((Wo, best.D, best.mean_u_star))
+            best, second, decided = _lead(g)
+            winners.append((Wo, best, second, decided))
     if winners:
-        n100 = sum(1 for _, D, _ in winners if D == max(base.D))
-        out.append("- *Paper: D = 100 gives the most bulk flow.* Largest mean U* per Wo: "
-                   + ", ".join(f"Wo = {Wo:g} -> D = {D:g} ({u:+.3f})" for Wo, D, u in winners)
-                   + f". The largest D wins at {n100} of {len(winners)} Wo values.")
+        n100 = sum(1 for _, b, _, ok in winners if b.D == max(base.D) and ok)
+        out.append("- *Paper: D = 100 gives the most bulk flow.* Largest mean U* per Wo (± error_u_star; the "
+                   "lead over the runner-up beyond both errors or not): "
+                   + ", ".join(f"Wo = {Wo:g} -> D = {b.D:g} ({_pm(b.mean_u_star, b.get('error_u_star', np.nan))}; "
+                               f"{'beyond' if ok else 'within'} the errors of D = {s.D:g})"
+                               for Wo, b, s, ok in winners)
+                   + f". The largest D leads beyond the errors at {n100} of {len(winners)} Wo values.")
     for D in sorted(base.D.unique()):
         g = base[base.D == D].sort_values("Wo")
         if len(g) > 2:
-            best = g.loc[g.mean_u_star.idxmax()]
-            out.append(f"- D = {D:g}: mean U* is largest at Wo = {best.Wo:g} ({best.mean_u_star:+.3f}); "
+            best, second, ok = _lead(g)
+            out.append(f"- D = {D:g}: mean U* is largest at Wo = {best.Wo:g} "
+                       f"({_pm(best.mean_u_star, best.get('error_u_star', np.nan))}, "
+                       f"{'beyond' if ok else 'within'} the errors of Wo = {second.Wo:g}); "
                        f"range {g.mean_u_star.min():+.3f} … {g.mean_u_star.max():+.3f} over Wo = "
                        f"{g.Wo.min():g} … {g.Wo.max():g}.")
     if len(base.D.unique()) > 1:
@@ -150,13 +161,14 @@ def statistics(df):
     b = df[(df.variant == "base") & ((df.reproducible >= 0) | (df.periodic_tolerance_met < 1))]
     if not len(b):
         return []
-    t = b.assign(mean=[_pm(m, e) for m, e in zip(b.mean_u_star, b.ci95_u_star)],
+    t = b.assign(mean=[_pm(m, e) for m, e in zip(b.mean_u_star, b.stat_error_u_star)],
                  replicate=[_pm(m, e) if np.isfinite(m) else "—" for m, e in
-                            zip(b.replicate_mean_u_star, b.replicate_ci95_u_star)],
+                            zip(b.replicate_mean_u_star, b.replicate_stat_error_u_star)],
                  reproducible=b.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}))
     bad = int((b.reproducible == 0).sum())
     return ["## Statistics where the flow is not periodic", "",
-            "Mean U* ± 95 % interval (batch means over the beats after the transient; `stat_method`); a second "
+            "Mean U* ± its statistical error (95 % batch-means half-width over the beats after the transient, "
+            "or the periodicity residual; `stat_method`); a second "
             "realisation from a perturbed initial wall for every Wo ≥ "
             "the configured threshold. Reproducible: the two intervals overlap.", "",
             md_table(t, ["D", "Wo", "stiffness", "mean", "replicate", "reproducible", "beats_in_mean", "stat_method",
@@ -208,10 +220,6 @@ def stimulus(df, stim_csv=None):
 
 
 def claims_section(df):
-    try:
-        from . import claims
-    except ImportError:
-        return []
     return ["## The paper's claims, decided from the data", "",
             "Each claim is a rule on the table (`analysis/claims.py`): supported or contradicted when the "
             "difference exceeds the combined errors (resolution + statistical), unresolved otherwise.", "",
@@ -228,7 +236,9 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
              "direction of the activation wave; means are over the averaging window (`stat_method`: the final "
              "beats of a periodic run, else batch means over every beat after the transient) and include "
              "the stimulus spike at the start of each beat (`mean_u_star_no_spike` drops it). Every mean carries "
-             "`error_u_star` = resolution error of the nearest convergence case + 95 % statistical half-width.", ""]
+             "`error_u_star` = resolution error of the nearest convergence case + the statistical error "
+             "`stat_error_u_star` (the 95 % batch-means half-width `ci95_u_star`, or for a periodic run the "
+             "periodicity residual `residual_u_star`).", ""]
     lines += claims_section(df)
     lines += ["## Measured trends against the paper's claims", ""] + trends(base) + [""]
     lines += statistics(df) + stimulus(df, stimulus_csv)
@@ -239,7 +249,7 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
         rule, caption = _rule(name)
         lines += [f"### {name}", "", f"![{name}](figures/{name}.png)", "", f"{caption} Rule `{rule}`.", ""]
     lines += ["## Table (`results/tables/mean_velocity.csv`, rule `reduce`)", "",
-              md_table(df, ["variant", "D", "Wo", "stiffness", "N", "mean_u_star", "ci95_u_star", "resolution_error",
+              md_table(df, ["variant", "D", "Wo", "stiffness", "N", "mean_u_star", "stat_error_u_star", "resolution_error",
                             "error_u_star", "reproducible", "std_u_star", "peak_forward_u_star",
                             "peak_backward_u_star", "net_volume_per_beat", "beats_used", "periodic_tolerance_met",
                             "fhn_periodic", "active_pulses_last", "max_occlusion", "area_drift", "cells_across_tube",
@@ -248,7 +258,5 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
               "`periodic_tolerance_met`: the beat-averaged U* repeated; `fhn_periodic`: the FHN cable state repeated "
               "between the last two beat starts; `grid_reynolds_max` = max|u|·h/ν.", ""]
     lines += verification(verification_paths or {})
-    tmp = out_path + ".tmp"
-    with open(tmp, "w") as fh:
+    with open(out_path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
-    os.replace(tmp, out_path)

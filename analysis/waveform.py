@@ -1,5 +1,6 @@
 """Measures of one U*(t) waveform: phase average, high-frequency power share, peak count, backflow share."""
 import numpy as np
+from scipy import signal
 
 
 def phase_average(t, u, phases, period=1.0):
@@ -23,28 +24,18 @@ def hf_power_fraction(u, t, harmonic, period=1.0):
 
 
 def count_peaks(w, prominence=0.1):
-    """Peaks of the periodic waveform w that are positive and rise >= prominence × (max − min) above the
-    deeper of the two minima separating them from the neighbouring higher peaks (topographic prominence)."""
+    """Peaks of the periodic waveform w that are positive and whose topographic prominence is >= prominence ×
+    (max − min) (scipy.signal.find_peaks on one period started at the global minimum, so no peak straddles
+    the ends)."""
     w = np.asarray(w, float)
     if not np.isfinite(w).all():
         return np.nan
     if w.max() <= 0:
         return 0
-    w = np.roll(w, -int(np.argmin(w)))             # start at the global minimum: no peak straddles the ends
+    w = np.roll(w, -int(np.argmin(w)))
     w = np.append(w, w[0])
-    need = prominence * (w.max() - w.min())
-    count = 0
-    for i in range(1, len(w) - 1):
-        if w[i] > 0 and w[i] >= w[i - 1] and w[i] > w[i + 1]:
-            left = w[:i][::-1]
-            right = w[i + 1:]
-            lo = []
-            for side in (left, right):
-                higher = np.nonzero(side > w[i])[0]
-                lo.append(side[: higher[0]].min() if higher.size else side.min())
-            if w[i] - max(lo) >= need:
-                count += 1
-    return count
+    peaks, _ = signal.find_peaks(w, prominence=prominence * (w.max() - w.min()))
+    return int(np.count_nonzero(w[peaks] > 0))
 
 
 def backflow_fraction(u):

@@ -1,116 +1,11 @@
 """Config schema, defaults and validation. Every error names the key and the allowed range."""
-import copy
 import json
-import math
 from collections.abc import Hashable
 
 import yaml
 
-
-class ConfigError(ValueError):
-    """Invalid configuration; `errors` lists one message per offending key."""
-
-    def __init__(self, errors):
-        self.errors = list(errors)
-        super().__init__("invalid config:\n  " + "\n  ".join(self.errors))
-
-
-class Spec:
-    """A leaf of the schema: type ('number', 'integer', 'bool', 'string', 'list', 'number_or_auto'),
-    default, allowed range [lo, hi] (open ends with lo_open/hi_open) or choices, description, units."""
-
-    def __init__(self, type, default, desc="", lo=None, hi=None, lo_open=False, hi_open=False,
-                 choices=None, units="1"):
-        self.type, self.default, self.desc = type, default, desc
-        self.lo, self.hi, self.lo_open, self.hi_open = lo, hi, lo_open, hi_open
-        self.choices, self.units = choices, units
-
-    def range_text(self):
-        """The allowed values as text (error messages, `python -m solver keys`, config/README.md)."""
-        if self.type == "bool":
-            return "true or false"
-        if self.type == "list":
-            items = self._item_text()
-            return "a list" + (", each item " + items if items else "")
-        return self._item_text() or "any string"
-
-    def _item_text(self):
-        """Allowed scalar values (of the value itself, or of each list item); '' when anything goes."""
-        if self.choices is not None:
-            return "one of " + ", ".join(map(str, self.choices))
-        if self.type in ("string", "list") and self.lo is None and self.hi is None:
-            return ""
-        lo = "-inf" if self.lo is None else repr(self.lo)
-        hi = "inf" if self.hi is None else repr(self.hi)
-        text = ("(" if self.lo_open else "[") + lo + ", " + hi + (")" if self.hi_open else "]")
-        if self.type == "number_or_auto":
-            return "'auto' or a number in " + text
-        return ("a number in " + text) if self.type == "list" else text
-
-    def check(self, key, value):
-        t = self.type
-        if t == "number_or_auto" and value == "auto":
-            return value
-        if t in ("number", "number_or_auto"):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                return _err(key, f"must be a number in {self.range_text()} (got {value!r}; "
-                                 "write floats as 1.0e-5, YAML reads 1e-5 as a string)")
-            value = float(value)
-            if not math.isfinite(value):
-                return _err(key, f"must be finite (got {value!r})")
-        elif t == "integer":
-            if isinstance(value, bool) or not isinstance(value, int):
-                if isinstance(value, float) and value.is_integer():
-                    value = int(value)
-                else:
-                    return _err(key, f"must be an integer in {self.range_text()} (got {value!r})")
-        elif t == "bool":
-            if not isinstance(value, bool):
-                return _err(key, f"must be true or false (got {value!r})")
-            return value
-        elif t == "string":
-            if not isinstance(value, str):
-                allowed = "a string" if self.choices is None else self.range_text()
-                return _err(key, f"must be {allowed} (got {value!r})")
-        elif t == "list":
-            return self._check_list(key, value)
-        if self.choices is not None:
-            if value not in self.choices:
-                return _err(key, f"must be {self.range_text()} (got {value!r})")
-            return value
-        if not self._in_range(value):
-            return _err(key, f"must be in {self.range_text()} (got {value!r})")
-        return value
-
-    def _in_range(self, v):
-        return not ((self.lo is not None and (v < self.lo or (self.lo_open and v == self.lo))) or
-                    (self.hi is not None and (v > self.hi or (self.hi_open and v == self.hi))))
-
-    def _check_list(self, key, value):
-        if not isinstance(value, (list, tuple)):
-            return _err(key, f"must be {self.range_text()} (got {value!r})")
-        bad = [v for v in value if not self._item_ok(v)]
-        if bad:
-            return _err(key, f"must be {self.range_text()} (got {list(value)!r}; bad items {bad!r})")
-        return list(value)
-
-    def _item_ok(self, v):
-        if self.choices is not None:
-            return v in self.choices
-        if self.lo is None and self.hi is None:
-            return True
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            return False
-        return self._in_range(v)
-
-
-class _Bad:
-    def __init__(self, msg):
-        self.msg = msg
-
-
-def _err(key, msg):
-    return _Bad(f"{key}: {msg}")
+from .scenes import SCENES
+from .schema import ConfigError, Spec, _Bad, defaults, validate_tree  # noqa: F401 (re-exported)
 
 
 COMMON = {
@@ -127,6 +22,10 @@ COMMON = {
         "mu": Spec("number", 0.01, "dynamic viscosity (the racetrack derives it from womersley)",
                    lo=0, lo_open=True, units="M T-1"),
         "kernel": Spec("string", "cosine", "regularised delta kernel", choices=["cosine", "peskin4"]),
+        "mean_mode": Spec("string", "free", "k = 0 (box-mean) Fourier mode of the velocity: free = the net "
+                          "Lagrangian force accelerates the box mean, dū/dt = ΣF/(ρ L²); zero = the k = 0 mode "
+                          "of the force is removed every step, the box mean keeps its initial value",
+                          choices=["free", "zero"]),
     },
     "time": {
         "dt": Spec("number_or_auto", "auto", "time step; 'auto' = safety × min(explicit limits)",
@@ -160,37 +59,8 @@ COMMON = {
 }
 
 
-def defaults(tree):
-    return {k: defaults(v) if isinstance(v, dict) else copy.deepcopy(v.default) for k, v in tree.items()}
-
-
-def validate_tree(tree, data, prefix, errors):
-    """Validate `data` against schema `tree`; fill defaults; collect errors."""
-    out = {}
-    if not isinstance(data, dict):
-        errors.append(f"{prefix.rstrip('.')}: must be a mapping (got {data!r})")
-        return defaults(tree)
-    for key in data:
-        if key not in tree:
-            errors.append(f"{prefix}{key}: unknown key; allowed keys: {', '.join(sorted(tree))}")
-    for key, spec in tree.items():
-        if isinstance(spec, dict):
-            out[key] = validate_tree(spec, data.get(key, {}), f"{prefix}{key}.", errors)
-        elif key in data:
-            v = spec.check(prefix + key, data[key])
-            if isinstance(v, _Bad):
-                errors.append(v.msg)
-                out[key] = copy.deepcopy(spec.default)
-            else:
-                out[key] = v
-        else:
-            out[key] = copy.deepcopy(spec.default)
-    return out
-
-
 def resolve(raw):
     """Validated, default-filled config dict, or ConfigError naming every bad key."""
-    from .scenes import SCENES
     errors = []
     if not isinstance(raw, dict):
         raise ConfigError([f"config: must be a mapping (got {type(raw).__name__})"])

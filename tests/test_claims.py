@@ -13,7 +13,7 @@ V_SHAPE = {0.25: 0.05, 0.5: 0.02, 2.0: 0.02, 4.0: 0.03}              # D = 0.1 s
 
 def row(D, Wo, u, s=1.0, variant="base", err=0.01):
     r = {"D": D, "Wo": Wo, "stiffness": s, "N": 128, "variant": variant, "mean_u_star": u,
-         "ci95_u_star": err / 2, "resolution_error": err / 2, "error_u_star": err, "reproducible": 1,
+         "stat_error_u_star": err / 2, "resolution_error": err / 2, "error_u_star": err, "reproducible": 1,
          "replicate_mean_u_star": np.nan, "hf_power_fraction": 0.3 if D == 0.1 else 0.05,
          "forward_peaks": 1, "backward_peaks": 1, "backflow_fraction": 0.2 if D == 100 else 0.1}
     if D == 100:
@@ -158,9 +158,9 @@ def test_missing_columns_make_claims_unresolved():
     for c in ("e", "f-forward", "g-remains", "g-less-at-D10"):
         assert v.loc[c, "verdict"] == "unresolved" and "missing column" in v.loc[c, "deciding"]
     assert v.loc["f-backward", "verdict"] == "supported" and v.loc["a-signed", "verdict"] == "supported"
-    no_err = claims.evaluate(df.drop(columns=["error_u_star", "resolution_error", "ci95_u_star"]))
+    no_err = claims.evaluate(df.drop(columns=["error_u_star", "resolution_error", "stat_error_u_star"]))
     assert (no_err.set_index("claim").loc[["a-signed", "b", "c-signed"], "verdict"] == "unresolved").all()
-    fallback = df.drop(columns=["error_u_star"])                 # error = resolution_error + ci95_u_star
+    fallback = df.drop(columns=["error_u_star"])                 # error = resolution_error + stat_error_u_star
     assert verdict(fallback, "a-signed") == "supported"
     plain = df[df.stiffness == 1.0].drop(columns=["variant", "stiffness", "reproducible", "N"])
     v = claims.evaluate(plain).set_index("claim")
@@ -194,7 +194,7 @@ def test_readme_block_quotes_the_report_and_marks_flags():
     from analysis.readme_results import BEGIN, END, block
     df = pd.DataFrame({"variant": "base", "D": [0.1, 100.0, 0.1, 100.0], "Wo": [1.0, 1.0, 30.0, 30.0],
                        "stiffness": 1.0, "N": 128, "mean_u_star": [-0.04, 0.13, 0.5, 0.4],
-                       "error_u_star": [0.03, 0.01, np.nan, np.nan], "ci95_u_star": [0.001, 0.002, 0.2, 0.1],
+                       "error_u_star": [0.03, 0.01, np.nan, np.nan], "stat_error_u_star": [0.001, 0.002, 0.2, 0.1],
                        "periodic_tolerance_met": [1, 1, 0, 0], "reproducible": [-1, -1, 0, 1]})
     report = "# r\n\n## The paper's claims, decided from the data\n\n| claim | verdict |\n|---|---|\n| a | supported |\n\n## Next\n"
     text = block(df, report)

@@ -56,7 +56,7 @@ def test_ustar_time_inset_chosen_beats(tmp_path):
 
 def test_ustar_time_flags_in_legend_and_dashed(tmp_path):
     old = dict(stokes_layer_cells=None, fluid_mu=0.0157, fluid_rho=1.0, grid_length=1.0, grid_n=128)
-    runs = [write_run(tmp_path / "ok.nc", 3, scene_womersley=0.1, ci95_u_star=0.012),
+    runs = [write_run(tmp_path / "ok.nc", 3, scene_womersley=0.1, stat_error_u_star=0.012),
             write_run(tmp_path / "np.nc", 3, scene_womersley=1.0, periodic_tolerance_met=0),
             write_run(tmp_path / "un.nc", 3, scene_womersley=10.0, stokes_layer_cells=0.3),
             write_run(tmp_path / "old.nc", 3, scene_womersley=20.0, **old),
@@ -84,7 +84,7 @@ def table(tmp_path, rows, name="mean_velocity.csv"):
 
 def row(D, Wo, stiffness=1.0, mean=0.1, ci=0.01, res=0.02, reproducible=-1, replicate=math.nan, periodic=1,
         variant="base"):
-    return {"D": D, "Wo": Wo, "stiffness": stiffness, "variant": variant, "mean_u_star": mean, "ci95_u_star": ci,
+    return {"D": D, "Wo": Wo, "stiffness": stiffness, "variant": variant, "mean_u_star": mean, "stat_error_u_star": ci,
             "resolution_error": res, "error_u_star": res + ci, "reproducible": reproducible,
             "replicate_mean_u_star": replicate, "periodic_tolerance_met": periodic, "stokes_layer_cells": 2.0}
 
@@ -130,7 +130,7 @@ def test_mean_ustar_vs_wo_bars_are_error_u_star_and_hollow_for_unknown(tmp_path)
     known, unknown = df[df.error_u_star.notna()], df[df.error_u_star.isna()]
     drawn = bars(ax)
     assert drawn == pytest.approx({key(r): r.error_u_star for _, r in known.iterrows()}
-                                  | {key(r): r.ci95_u_star for _, r in unknown.iterrows()})
+                                  | {key(r): r.stat_error_u_star for _, r in unknown.iterrows()})
     assert markers(ax, hollow=True) == {key(r) for _, r in unknown.iterrows()}
     assert markers(ax, hollow=False) == {key(r) for _, r in known.iterrows()}
     gid = {line.get_gid(): line for line in ax.lines if line.get_gid()}

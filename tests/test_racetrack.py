@@ -75,15 +75,20 @@ def test_short_coarse_run(run_cli):
     assert ds.diameter.dims == ("time", "station") and ds.v.dims == ("cable_time", "station")
     assert np.abs(ds.area_change.values).max() < 2e-3
     assert ds.occlusion.values.max() > 0.1              # the pacemaker squeezes the tube
-    for a in ("mean_u_star", "peak_forward_u_star", "peak_backward_u_star", "net_volume_per_beat",
-              "beats_used", "last_beat_change", "periodic_tolerance_met", "scene_D", "scene_womersley",
-              "scene_stiffness", "git_commit", "solver_version", "config", "mu", "k_m"):
+    for a in ("scene_D", "scene_womersley", "scene_stiffness", "git_commit", "solver_version", "config", "mu",
+              "k_m", "steps", "dt"):
         assert a in ds.attrs, a
+    for a in ("mean_u_star", "ci95_u_star", "stat_method", "beats_used", "cells_across_tube"):
+        assert a not in ds.attrs, f"{a}: statistics belong to analysis/beats.py, not to the run's file"
     assert np.isclose(ds.attrs["mu"], mu_from_womersley(1.0, 0.1, 1.0, 1.0))
+    s = summary(ds)
+    for a in ("mean_u_star", "peak_forward_u_star", "peak_backward_u_star", "net_volume_per_beat",
+              "beats_used", "last_beat_change", "periodic_tolerance_met"):
+        assert np.isfinite(s[a]), a
     h, nu = 1.0 / BASE["grid"]["n"], ds.attrs["mu"]
-    assert np.isclose(ds.attrs["cells_across_tube"], 0.1 / h)
-    assert np.isclose(ds.attrs["grid_reynolds_max"], ds.cfl.values.max() * h**2 / (ds.attrs["dt"] * nu), rtol=0.05)
-    assert np.isclose(ds.attrs["stokes_layer_cells"], np.sqrt(nu / np.pi) / h)      # √(2ν/ω), ω = 2π
+    assert np.isclose(s["cells_across_tube"], 0.1 / h)
+    assert np.isclose(s["grid_reynolds_max"], ds.cfl.values.max() * h**2 / (ds.attrs["dt"] * nu), rtol=0.05)
+    assert np.isclose(s["stokes_layer_cells"], np.sqrt(nu / np.pi) / h)      # √(2ν/ω), ω = 2π
 
 
 def _cfg_file(tmp_path, raw):
@@ -257,7 +262,7 @@ def test_fhn_state_periodicity_is_recorded():
     """At D = 0.1 pulses outlive a beat and pile up on the cable (2, 2, 4, 4 at the starts of beats 1-4), so the
     FHN state does not repeat even when U* does; the run records both."""
     from solver.run import dataset, prepare
-    from solver.scenes.racetrack_stats import active_pulses
+    from solver.scenes.racetrack_stop import active_pulses
     assert active_pulses([0, 0.5, 0.5, 0, 0.4, 0, 0, 0.9]) == 3 and active_pulses([0.5, 0, 0]) == 1
     cfg = resolve({"scene": {"type": "racetrack", "D": 0.1, "beats": {"min": 4}}, "grid": {"n": 64},
                    "time": {"t_end": 4.0}, "output": {"every": 50}})
@@ -266,10 +271,11 @@ def test_fhn_state_periodicity_is_recorded():
     ds = dataset(scene, sim, cfg)
     pulses = ds.active_pulses.values
     assert np.allclose(ds.beat_time.values, [0, 1, 2, 3, 4]) and pulses[0] == 0 and pulses[-1] > pulses[1] >= 1
-    assert ds.attrs["fhn_periodic"] == 0 and ds.attrs["fhn_state_change"] > 0.1
+    s = summary(ds)
+    assert s["fhn_periodic"] == 0 and s["fhn_state_change"] > 0.1
     assert ds.v_cable.dims == ("beat_time", "cable_node") and ds.v_cable.attrs["units"]
     impulse = np.diff(ds.muscle_impulse.values)
-    assert np.all(impulse > 0) and np.isclose(ds.attrs["muscle_impulse_last_beat"], impulse[-1])
+    assert np.all(impulse > 0) and np.isclose(s["muscle_impulse_last_beat"], impulse[-1])
 
 
 def test_muscle_region_perturbation_and_stiffness_exponent():

@@ -8,7 +8,7 @@ import pytest
 
 from analysis.errors import attach, case_errors, resolution_error
 from analysis.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
-from solver.scenes.racetrack_stats import batch_means, t975
+from analysis.beats import batch_means, t975
 
 
 def ar1(rng, n, phi, mu=0.3):
@@ -38,9 +38,8 @@ def test_batch_means_interval_covers_the_true_mean(phi):
 
 
 def test_t_quantiles():
-    assert t975(1) == pytest.approx(12.706) and t975(9) == pytest.approx(2.262)
-    assert t975(11) == pytest.approx(2.228)          # conservative: the next smaller tabulated dof
-    assert abs(t975(1000) - 1.96) < 0.01
+    assert t975(1) == pytest.approx(12.706, abs=1e-3) and t975(4) == pytest.approx(2.776, abs=1e-3)
+    assert t975(9) == pytest.approx(2.262, abs=1e-3) and abs(t975(1000) - 1.962) < 1e-3
 
 
 def test_peak_count_of_one_and_two_humps():
@@ -90,8 +89,8 @@ def test_resolution_error_uses_the_next_higher_wo_then_the_nearest_d():
 
 def test_attach_errors_and_reproducibility():
     df = pd.DataFrame({"D": [100.0, 100.0, 0.1], "Wo": [1.0, 10.0, 10.0], "stiffness": 1.0,
-                       "mean_u_star": [0.13, -0.5, 0.2], "ci95_u_star": [0.002, 0.1, 0.05],
-                       "replicate_mean_u_star": [np.nan, -0.45, -0.3], "replicate_ci95_u_star": [np.nan, 0.1, 0.05]})
+                       "mean_u_star": [0.13, -0.5, 0.2], "stat_error_u_star": [0.002, 0.1, 0.05],
+                       "replicate_mean_u_star": [np.nan, -0.45, -0.3], "replicate_stat_error_u_star": [np.nan, 0.1, 0.05]})
     out = attach(df, conv_table(), 128)
     assert list(out.reproducible) == [-1, 1, 0]
     assert out.error_u_star.iloc[0] == pytest.approx(0.016 + 0.002)
@@ -118,11 +117,11 @@ def test_statistical_case_error_includes_the_uncertainty_of_the_difference():
     """A convergence case of a non-periodic flow compares two batch-means estimates: its resolution error is
     |Δ| + √(c_N² + c_ref²), so a difference that is small by chance does not shrink the error bars; periodic
     cases keep the measured difference."""
-    conv = conv_table().assign(ci95_u_star=0.002, stat_method="periodic residual")
+    conv = conv_table().assign(stat_error_u_star=0.002, stat_method="periodic residual")
     wo10 = conv.case == "D=100, Wo=10"
     conv.loc[wo10, "stat_method"] = "batch_means (batch 4 beats, 5 batches)"
-    conv.loc[wo10 & (conv.N == 128), "ci95_u_star"] = 0.18
-    conv.loc[wo10 & (conv.N == 256) & (conv.path == "N"), "ci95_u_star"] = 0.24
+    conv.loc[wo10 & (conv.N == 128), "stat_error_u_star"] = 0.18
+    conv.loc[wo10 & (conv.N == 256) & (conv.path == "N"), "stat_error_u_star"] = 0.24
     cases = case_errors(conv, 128).set_index("case")
     assert cases.loc["D=100, Wo=10", "error"] == pytest.approx(0.3 + 0.3)      # |Δ| + hypot(0.18, 0.24)
     assert cases.loc["D=100, Wo=1", "error"] == pytest.approx(0.01 + 0.006)    # periodic: no extra term

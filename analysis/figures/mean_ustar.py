@@ -11,7 +11,7 @@ from matplotlib.lines import Line2D
 
 from .style import USTAR, save, subplots
 
-OPTIONAL = {"variant": "base", "ci95_u_star": math.nan, "error_u_star": math.nan, "reproducible": -1,
+OPTIONAL = {"variant": "base", "stat_error_u_star": math.nan, "error_u_star": math.nan, "reproducible": -1,
             "replicate_mean_u_star": math.nan, "periodic_tolerance_met": 1.0}
 VARIANTS = {"base": ("-", "fixed $k_m$"),
             "fixed_occlusion": ("--", r"$k_m \propto$ stiffness (fixed static occlusion)")}
@@ -58,7 +58,7 @@ def _series(ax, sub, x, color, ls, has_errors):
                              color=color)
             eb.lines[0].set_gid("point")
         if len(unknown):
-            ci = unknown.ci95_u_star
+            ci = unknown.stat_error_u_star
             eb = ax.errorbar(unknown[x], unknown.mean_u_star, yerr=ci if ci.notna().any() else None, fmt="o",
                              ms=4, mfc="none", capsize=2, color=color)
             eb.lines[0].set_gid("resolution_unknown")

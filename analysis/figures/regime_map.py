@@ -9,7 +9,7 @@ def lines(df, tr, outputs):
     fig, ax = subplots(figsize=(6.4, 3.9))
     for k, (Wo, g) in enumerate(df.groupby("Wo")):
         g = g.sort_values("D")
-        err = np.where(np.isfinite(g.error_u_star), g.error_u_star, g.ci95_u_star.fillna(0))
+        err = np.where(np.isfinite(g.error_u_star), g.error_u_star, g.stat_error_u_star.fillna(0))
         ax.errorbar(g.D, g.mean_u_star, yerr=err, marker="o", ms=4, capsize=2, color=f"C{k}", label=f"Wo = {Wo:g}")
         bad = g[g.sign_resolved == 0]
         ax.plot(bad.D, bad.mean_u_star, "o", mfc="white", color=f"C{k}", ms=4, zorder=5)

@@ -6,6 +6,7 @@ import math
 
 import xarray as xr
 
+from ..beats import scalars, summary
 from .style import FLAGGED, TSTAR, USTAR, save, subplots
 
 NAMES = {"scene_D": "D", "scene_womersley": "Wo"}
@@ -45,7 +46,7 @@ def notes(a):
 
 
 def label(a, label_key, flags):
-    ci = attr(a, "ci95_u_star")
+    ci = attr(a, "stat_error_u_star")
     mean = f"mean {attr(a, 'mean_u_star'):+.3f}" + ("" if math.isnan(ci) else f" ±{ci:.3f}")
     n = attr(a, "beats_used")
     beats = "" if math.isnan(n) else f" ({n:g} beats)"
@@ -76,10 +77,13 @@ def window_text(t0, t1, chosen):
 
 
 def load(paths):
+    """U*(t) of each run with its attributes and, for a solver run (it carries its `config`), the beat
+    statistics of analysis.beats."""
     out = []
     for p in paths:
         with xr.open_dataset(p) as ds:
-            out.append(ds[["u_star"]].load().assign_attrs(ds.attrs))
+            a = {**ds.attrs, **scalars(summary(ds))} if "config" in ds.attrs else dict(ds.attrs)
+            out.append(ds[["u_star"]].load().assign_attrs(a))
     return out
 
 
@@ -111,7 +115,7 @@ def plot(runs, label_key, title, outputs, beats_shown=1, inset_beat=0):
     ax.indicate_inset_zoom(ins, edgecolor="0.4")
     ax.set_xlabel(TSTAR + " (whole run)")
     ax.set_ylabel(USTAR)
-    ci = any(not math.isnan(attr(ds.attrs, "ci95_u_star")) for ds in dss)
+    ci = any(not math.isnan(attr(ds.attrs, "stat_error_u_star")) for ds in dss)
     ax.set_title(title + "\n" + ("mean ±95 % CI over the averaged beats; " if ci else "")
                  + "dashed: not periodic or flow unresolved", fontsize=8)
     ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(0.0, -0.13), frameon=False)

@@ -1,11 +1,12 @@
 """Closed elastic membrane of springs (an ellipse, or a circle when a = b) in a periodic box."""
 import numpy as np
 
-from ..config import Spec
+from ..schema import Spec
 from ..forces import Springs
 from ..model import IBModel, make_grid
 from ..simulation import Recorder
 from ..structure import Structure
+from .scene import Scene
 
 SCHEMA = {
     "a": Spec("number", 0.3, "semi-axis along x", lo=0, lo_open=True, units="L"),
@@ -40,7 +41,6 @@ def ellipse_points(a, b, c, ds):
 
 
 def build(cfg):
-    from . import Scene
     grid = make_grid(cfg)
     sc, fl = cfg["scene"], cfg["fluid"]
     c = (0.5 * grid.length, 0.5 * grid.length)

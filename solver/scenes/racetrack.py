@@ -4,19 +4,20 @@ Non-dimensional: box 1, ρ = 1, beat frequency f (default 1, so one beat is one 
 Womersley number Wo = (d/2)√(2πfρ/μ). U* = U/(d·f). Positive along-tube velocity = the direction the
 activation wave travels (pacemaker -> far end of the flexible section: +x at the bottom, −x at the top)."""
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
-from .. import delta
-from ..config import Spec
 from ..fhn import MuscleDriver
 from ..forces import Beams, Springs, Targets
 from ..model import IBModel, make_grid
-from ..simulation import Recorder
+from ..schema import Spec
 from ..structure import Structure
+from . import racetrack_output
 from .fhn_cable import check_fhn, fhn_schema, make_cable
-from .racetrack_geometry import Geometry, polygon_area
-from .racetrack_stats import BeatRecorder, active_pulses, beat_means, fhn_repeats, periodic_stop
+from .racetrack_geometry import Geometry
+from .racetrack_stop import periodic_stop
+from .scene import Scene
 
 SCHEMA = {
     "D": Spec("number", 100.0, "FHN diffusivity D (sweep axis)", lo=0, lo_open=True, hi=1e4),
@@ -95,15 +96,6 @@ def muscle_k(sc, mu, rho):
     return m["k_ref"] * max(1.0, mu / mu_ref) ** m["viscous_exponent"] * scale
 
 
-def resolution(sim, d, nu, frequency):
-    """How well the run resolves its flow: cells across the tube d/h, the largest grid Reynolds number
-    max|u|·h/ν (max|u| from the largest CFL number of the run) and the Stokes layer √(2ν/ω) in cells."""
-    h = sim.model.grid.h
-    max_u = sim.max_cfl * h / sim.dt
-    return {"cells_across_tube": d / h, "max_velocity": max_u, "grid_reynolds_max": max_u * h / nu,
-            "stokes_layer_cells": math.sqrt(2 * nu / (2 * math.pi * frequency)) / h}
-
-
 def perturb(X, walls, p, h, modes=3):
     """A second realisation: bend each flexible wall (points ordered along it, ends tethered) by a smooth
     normal (y) displacement amplitude·h·Σ_k a_k sin(kπ s), k = 1..modes, a_k ~ N(0, 1/modes), seeded: a
@@ -116,31 +108,6 @@ def perturb(X, walls, p, h, modes=3):
         s = (x - x.min()) / (x.max() - x.min())
         a = rng.standard_normal(modes) / math.sqrt(modes)
         X[g, 1] += p["amplitude"] * h * np.sin(np.pi * np.outer(s, np.arange(1, modes + 1))) @ a
-
-
-def regions(rec, brec, driver, pm, d, k_station, period, t_end):
-    """Stimulus against wave: peak activation potential (k_e/k_m)^¼, the last beat's muscle impulse and the
-    occlusion of the pacemaker-region muscles and of the others (the propagated wave), and the pacemaker's
-    shares of the impulse and of the occlusion integral ∫ Σ_k max(0, 1 − diameter_k/d) dt over the last beat."""
-    out = {}
-    peak = (driver.peak_stiffness / k_station) ** 0.25
-    imp = np.asarray(brec.data["muscle_impulse"], float)
-    imp_pm = np.asarray(brec.data["muscle_impulse_pacemaker"], float)
-    n = int(math.floor(t_end / period + 1e-9))
-    t = np.asarray(rec.t)
-    sel = (t > (n - 1) * period + 1e-12) & (t <= n * period + 1e-12) if n >= 1 else t >= 0
-    squeeze = np.clip(1 - np.asarray(rec.data["diameter"])[sel] / d, 0, None) if sel.any() else np.zeros((1, len(pm)))
-    total_imp = imp[-1] - imp[-2] if len(imp) > 1 else math.nan
-    pm_imp = imp_pm[-1] - imp_pm[-2] if len(imp) > 1 else math.nan
-    for name, m in (("pacemaker", pm), ("wave", ~pm)):
-        out[f"peak_v_{name}"] = float(peak[m].max()) if m.any() else 0.0
-        out[f"max_occlusion_{name}"] = float(squeeze[:, m].max()) if m.any() else 0.0
-    out["muscle_impulse_last_beat_pacemaker"] = float(pm_imp)
-    out["muscle_impulse_last_beat_wave"] = float(total_imp - pm_imp)
-    out["impulse_share_pacemaker"] = float(pm_imp / total_imp) if total_imp > 0 else math.nan
-    tot = squeeze.sum()
-    out["occlusion_share_pacemaker"] = float(squeeze[:, pm].sum() / tot) if tot > 0 else math.nan
-    return out
 
 
 def check(cfg):
@@ -191,14 +158,15 @@ def build_structure(cfg):
     return geo, st, idx
 
 
-def build(cfg):
-    from . import Scene
+def build_model(cfg):
+    """The physics: grid, walls (springs + beams), held parts (targets), muscles and their FHN driver.
+    Returns the IBModel and the parts its diagnostics need."""
     grid = make_grid(cfg)
     sc, rho = cfg["scene"], cfg["fluid"]["rho"]
     mu = mu_from_womersley(sc["womersley"], sc["diameter"], sc["frequency"], rho)
     cfg["fluid"]["mu"] = mu          # resolved config records the μ actually used
     geo, st, idx = build_structure(cfg)
-    ds, period, d = st.ds, 1.0 / sc["frequency"], sc["diameter"]
+    ds, d = st.ds, sc["diameter"]
     S = sc["stretching_stiffness"] * sc["stiffness"]
     B = sc["bending_stiffness"] * sc["stiffness"]
     held = np.concatenate([st.groups[g] for g in ("rigid_outer", "rigid_inner", "pericardium")])
@@ -219,68 +187,25 @@ def build(cfg):
     pm = (geo.stations >= f["pacemaker"][0]) & (geo.stations <= f["pacemaker"][1])    # stimulus-region muscles
     region = sc["muscle"]["region"]
     active = None if region == "all" else (pm if region == "pacemaker" else ~pm)
-    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, period, sc["muscle"]["activation"], active)
+    driver = MuscleDriver(cable, muscles, station_s, k_m * geo.ds_flex, 1.0 / sc["frequency"],
+                          sc["muscle"]["activation"], active)
     forces.append(muscles)
     model = IBModel(grid, rho, mu, st, forces, kernel=cfg["fluid"]["kernel"], drivers=[driver],
                     scheme=cfg["time"]["scheme"])
-    kid, h = model.kid, grid.h
-    perturb(model.X, (fo, fi), sc["perturbation"], h)
-    sec = np.ascontiguousarray(geo.section)
-    Usec = np.zeros_like(sec)
-    outer, inner = idx["outer"], idx["inner"]
-    area0 = polygon_area(geo.outer) - polygon_area(geo.inner)
+    perturb(model.X, (fo, fi), sc["perturbation"], grid.h)
+    parts = SimpleNamespace(geo=geo, structure=st, idx=idx, driver=driver, cable=cable, pacemaker=pm, mu=mu,
+                            k_m=k_m, flexible_outer=fo, flexible_inner=fi)
+    return model, parts
 
-    def sample(m):
-        delta.interpolate(m.fluid.u[0], m.fluid.u[1], sec, Usec, kid, h, grid.offsets)
-        u_mean = -Usec[:, 0].mean()            # top section: the wave's direction is −x
-        diam = np.linalg.norm(m.X[fo] - m.X[fi], axis=1)
-        area = polygon_area(m.X[outer]) - polygon_area(m.X[inner])
-        return {"u_mean": u_mean, "u_star": u_mean / (d * sc["frequency"]), "flux": u_mean * d,
-                "diameter": diam, "occlusion": 1 - diam.min() / d, "area": area, "area_change": area / area0 - 1,
-                "cfl": m.max_u * m.dt / h, "dt": m.dt}
-    meta = {"u_mean": ((), "L T-1", "cross-section averaged along-tube velocity (top straight section)"),
-            "u_star": ((), "1", "non-dimensional averaged velocity U* = U/(d f)"),
-            "flux": ((), "L2 T-1", "volume flux through the top cross-section (per unit depth)"),
-            "diameter": (("station",), "L", "tube diameter at the muscle stations"),
-            "occlusion": ((), "1", "1 - min diameter / d"),
-            "area": ((), "L2", "area enclosed between the tube walls"),
-            "area_change": ((), "1", "relative change of the enclosed tube area (leakage)"),
-            "cfl": ((), "1", "advective CFL number max|u| dt / h"), "dt": ((), "T", "time step")}
-    every = cfg["output"]["every"]
-    rec = Recorder("time", every, sample, meta)
-    vrec = Recorder("cable_time", sc["v_every"], lambda m: {"v": driver.station_v()},
-                    {"v": (("station",), "1", "FHN potential at the muscle stations")})
-    brec = BeatRecorder(model, period, lambda m: {"v_cable": cable.v, "w_cable": cable.w,
-                                                  "active_pulses": active_pulses(cable.v),
-                                                  "muscle_impulse": driver.impulse,
-                                                  "muscle_impulse_pacemaker": float(driver.impulse_station[pm].sum())},
-                        {"v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
-                         "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
-                         "active_pulses": ((), "1", "separate regions with v > 0.3 on the cable at the start of the beat"),
-                         "muscle_impulse": ((), "M T-1", "muscle impulse Σ k_e Δt accumulated up to the start of the beat"),
-                         "muscle_impulse_pacemaker": ((), "M T-1", "muscle impulse of the pacemaker-region muscles "
-                                                      "accumulated up to the start of the beat")})
-    coords = {"station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
-                                                                     "section from its pacemaker end"}),
-              "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"})}
-    def stop(sim):
-        return periodic_stop(sim, rec, sc["beats"], period)
 
-    def finish(sim):
-        out = beat_means(rec, sc["beats"], period, sim.model.t)
-        out.update({"mu": mu, "k_m": k_m, "muscle_node_stiffness_max": k_m * geo.ds_flex,
-                    "n_points": st.nb, "n_muscles": len(fo), "cable_nodes": cable.n, "cable_dx": cable.dx,
-                    "dt_fhn": cable.dt, "section_points": len(sec), "area_initial": area0,
-                    "max_occlusion": float(np.max(rec.data["occlusion"])) if rec.data["occlusion"] else 0.0,
-                    "area_drift": float(rec.data["area_change"][-1]) if rec.data["area_change"] else 0.0,
-                    "u_star_definition": "U/(d f), positive in the direction of the activation wave"})
-        out.update(resolution(sim, d, mu / rho, sc["frequency"]))
-        change, repeats = fhn_repeats(brec, sc["beats"]["fhn_tol"])
-        out.update({"fhn_state_change": change, "fhn_periodic": repeats,
-                    "active_pulses_last": int(brec.data["active_pulses"][-1]) if brec.data["active_pulses"] else 0,
-                    "muscle_impulse_last_beat": float(np.diff(brec.data["muscle_impulse"])[-1])
-                    if len(brec.data["muscle_impulse"]) > 1 else -1.0})
-        out.update(regions(rec, brec, driver, pm, d, k_m * geo.ds_flex, period, sim.model.t))
-        return out
-    return Scene(model, "electro-mechanical racetrack heart tube", [rec, vrec, brec], coords, [stop],
-                 u_scale=4.0 * d * sc["frequency"], period=period, finish=finish)
+def build(cfg):
+    """The scene: the model, its diagnostics (racetrack_output) and the periodic-state stop rule."""
+    model, parts = build_model(cfg)
+    sc = cfg["scene"]
+    period = 1.0 / sc["frequency"]
+    out = racetrack_output.Diagnostics(model, parts, cfg)
+    series = out.recorders[0]
+    return Scene(model, "electro-mechanical racetrack heart tube", out.recorders, out.coords,
+                 [lambda sim: periodic_stop(sim, series, sc["beats"], period)],
+                 u_scale=4.0 * sc["diameter"] * sc["frequency"], period=period, finish=out.provenance,
+                 static=out.static)

@@ -1,9 +1,10 @@
 """Taylor-Green vortex on the periodic box: fluid only, no structure built. Exact solution for checks."""
 import numpy as np
 
-from ..config import Spec
+from ..schema import Spec
 from ..model import FluidModel, make_grid
 from ..simulation import Recorder
+from .scene import Scene
 
 SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_open=True, units="L T-1")}
 
@@ -18,7 +19,6 @@ def exact(grid, amplitude, nu, t):
 
 
 def build(cfg):
-    from . import Scene
     grid = make_grid(cfg)
     fl = cfg["fluid"]
     model = FluidModel(grid, fl["rho"], fl["mu"], scheme=cfg["time"]["scheme"])

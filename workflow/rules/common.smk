@@ -16,6 +16,10 @@ RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
 VARIANTS = variant_table(config)         # sweeps with `set` and the replicates: results/runs/<variant>/...
 VARIANT_RUNS = [f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"
                 for r in VARIANTS.itertuples()]
+# The statistics of a run live in analysis/, computed from its NetCDF: the rules that compute them list that
+# code as input, so a changed statistic re-runs the reduction and never a simulation.
+STATS_CODE = [os.path.join(workflow.basedir, "analysis", f)
+              for f in ("beats.py", "reduce.py", "errors.py", "waveform.py", "convergence.py")]
 FLOAT = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 FIGFMT = ["png", "pdf"]
 

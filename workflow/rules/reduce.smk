@@ -7,6 +7,7 @@ rule reduce:
         variants=VARIANT_RUNS,
         convergence=CONV_OUT[:1] if VERIFICATION_FOR_REPORT else [],
         fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
+        code=STATS_CODE,
     output:
         csv="results/tables/mean_velocity.csv",
         nc="results/tables/combined.nc",

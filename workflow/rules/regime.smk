@@ -17,6 +17,7 @@ rule regime_map_table:
         runs=REGIME_RUNS,
         convergence=CONV_OUT[0],
         fine=lambda wc: existing(FINE_TABLE),
+        code=STATS_CODE,
     output:
         REGIME_OUT,
     log:

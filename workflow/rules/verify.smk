@@ -48,7 +48,8 @@ rule convergence_fine:
 
 rule convergence_fine_table:
     input:
-        FINE_RUNS,
+        runs=FINE_RUNS,
+        code=STATS_CODE,
     output:
         FINE_TABLE,
     log:
@@ -91,7 +92,8 @@ rule convergence_run:
 
 rule convergence_table:
     input:
-        CONV_RUNS,
+        runs=CONV_RUNS,
+        code=STATS_CODE,
     output:
         CONV_OUT,
     log:

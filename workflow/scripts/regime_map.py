@@ -1,8 +1,5 @@
 """Snakemake adapter: the map's runs -> tables, transition brackets, figures and its report section."""
 import logging
-import os
-
-import numpy as np
 
 from analysis import electro_map, regime_map
 from analysis.figures import regime_map as fig
@@ -17,12 +14,9 @@ D_e = sorted(set(map(float, snakemake.params.electro_D)) | set(df.D))
 el = electro_map.table(D_e)
 reach = electro_map.D_reach(el)
 for frame, path in ((df, out[0]), (tr, out[1]), (el, out[2])):
-    frame.to_csv(path + ".tmp", index=False)
-    os.replace(path + ".tmp", path)
-text = regime_map.section(df, tr, el, reach)
-with open(out[3] + ".tmp", "w") as fh:
-    fh.write(text + "\n")
-os.replace(out[3] + ".tmp", out[3])
+    frame.to_csv(path, index=False)
+with open(out[3], "w") as fh:
+    fh.write(regime_map.section(df, tr, el, reach) + "\n")
 fig.lines(df, tr, out[4:6])
 fig.grid(df, out[6:8])
 fig.electro(el, out[8:10])
