@@ -4,6 +4,8 @@ import sys
 
 import yaml
 
+from solver.config import keys_markdown
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HEADER = """# Configuration
 
@@ -37,7 +39,6 @@ def workflow_rows(schema, prefix=""):
 
 
 def text():
-    from solver.__main__ import keys_markdown
     schema = yaml.safe_load(open(os.path.join(ROOT, "workflow", "schemas", "config.schema.yaml")))
     rows = ["| key | meaning | default |", "|---|---|---|"] + workflow_rows(schema)
     rows.append("| `sweeps.<name>.D`, `.Wo`, `.stiffness` | lists of FHN diffusivity, Womersley number, stiffness "

@@ -98,11 +98,3 @@ def check_base(config):
             bad.append(f"overrides.match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
     if bad:
         raise ValueError("invalid config:\n  " + "\n  ".join(bad[:10]))
-
-
-def estimate_minutes(raw):
-    """Rough SLURM runtime request: N² × points × steps scaling from the measured 1.5 ms/step at 128²."""
-    n = raw.get("grid", {}).get("n", 128)
-    beats = raw.get("time", {}).get("t_end", 14.0)
-    per_beat_s = 9.0 * (n / 128) ** 3.2
-    return int(max(10, 3 * beats * per_beat_s / 60))

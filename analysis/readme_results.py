@@ -44,7 +44,8 @@ def block(df, report):
     n = ",".join(map(str, sorted(set(df.N))))
     out = [BEGIN, "", f"Quoted from `results/report.md` and `results/tables/mean_velocity.csv` of the default study "
            f"(N = {n}, {len(df)} table rows). Mean U* ± error (resolution error of the nearest convergence case + "
-           "95 % statistical half-width); * not periodic (batch-means interval over 20 beats), † the two "
+           "its statistical error: the 95 % batch-means half-width of a non-periodic run, the periodicity residual "
+           "of a periodic one); * not periodic (batch-means interval over 20 beats), † the two "
            "realisations disagree, ‡ resolution error unknown (no convergence case at this Wo; statistical only):",
            "", mean_table(df), ""]
     claims = section(report, "The paper's claims, decided from the data")

@@ -4,42 +4,16 @@ import argparse
 import logging
 import sys
 
-from .config import COMMON, ConfigError, load
+from .config import COMMON, ConfigError, describe, keys_markdown, load
+from .logs import setup_logging
+from .scenes import SCENES
 
 EXIT_CONFIG, EXIT_BLOWUP = 2, 3
 
 
-def _walk(tree, prefix=""):
-    """(dotted key, Spec) for every leaf of a schema tree."""
-    for k, v in tree.items():
-        if isinstance(v, dict):
-            yield from _walk(v, prefix + k + ".")
-        else:
-            yield prefix + k, v
-
-
-def _describe(tree, prefix=""):
-    return [f"  {key:28s} {v.desc} (default {v.default!r}; {v.range_text()})" for key, v in _walk(tree, prefix)]
-
-
-def keys_markdown():
-    """Markdown table of every solver key (common sections and each scene): meaning, units, default, range."""
-    from .scenes import SCENES
-
-    def rows(tree, prefix=""):
-        return [f"| `{key}` | {v.desc} | {v.units} | `{v.default!r}` | {v.range_text()} |"
-                for key, v in _walk(tree, prefix)]
-    head = ["| key | meaning | units | default | allowed |", "|---|---|---|---|---|"]
-    text = ["### Common solver keys", ""] + head + rows(COMMON)
-    for name, m in SCENES.items():
-        text += ["", f"### `scene.type: {name}`", ""] + head + rows(m.SCHEMA, "scene.")
-    return "\n".join(text)
-
-
 def parser():
-    from .scenes import SCENES
-    keys = "\n".join(_describe(COMMON))
-    scenes = "\n".join(f"scene.type = {name}:\n" + "\n".join(_describe(m.SCHEMA, "scene."))
+    keys = "\n".join(describe(COMMON))
+    scenes = "\n".join(f"scene.type = {name}:\n" + "\n".join(describe(m.SCHEMA, "scene."))
                        for name, m in SCENES.items())
     p = argparse.ArgumentParser(prog="python -m solver", formatter_class=argparse.RawDescriptionHelpFormatter,
                                 description="heartpump immersed-boundary solver",
@@ -59,14 +33,6 @@ def parser():
     d.add_argument("--out", required=True, help="PNG/PDF path")
     d.add_argument("--set", action="append", default=[], metavar="KEY.SUB=VALUE")
     return p
-
-
-def setup_logging(logfile=None, console=True):
-    handlers = [logging.StreamHandler(sys.stderr)] if console else []
-    if logfile:
-        handlers.append(logging.FileHandler(logfile))
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s", handlers=handlers,
-                        force=True)
 
 
 def main(argv=None):

@@ -152,5 +152,31 @@ def load(path, overrides=()):
     return resolve(raw)
 
 
+def walk(tree, prefix=""):
+    """(dotted key, Spec) for every leaf of a schema tree."""
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            yield from walk(v, prefix + k + ".")
+        else:
+            yield prefix + k, v
+
+
+def describe(tree, prefix=""):
+    """One `--help` line per key: description, default, allowed values."""
+    return [f"  {key:28s} {v.desc} (default {v.default!r}; {v.range_text()})" for key, v in walk(tree, prefix)]
+
+
+def keys_markdown():
+    """Markdown table of every solver key (common sections and each scene): meaning, units, default, range."""
+    def rows(tree, prefix=""):
+        return [f"| `{key}` | {v.desc} | {v.units} | `{v.default!r}` | {v.range_text()} |"
+                for key, v in walk(tree, prefix)]
+    head = ["| key | meaning | units | default | allowed |", "|---|---|---|---|---|"]
+    text = ["### Common solver keys", ""] + head + rows(COMMON)
+    for name, m in SCENES.items():
+        text += ["", f"### `scene.type: {name}`", ""] + head + rows(m.SCHEMA, "scene.")
+    return "\n".join(text)
+
+
 def to_json(cfg):
     return json.dumps(cfg, sort_keys=True)

@@ -2,6 +2,7 @@
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pandas as pd
@@ -89,6 +90,26 @@ def test_smoke_table_and_figures(smoke):
     assert "Measured trends" in report and "stability" in report.lower() and "rule `reduce`" in report
     for n in names:
         assert f"figures/{n}.png" in report
+
+
+def test_smoke_changed_statistic_reruns_the_reduction_not_the_simulations(smoke):
+    """The statistics live in analysis/ and the reducing rules take that code as input: an edit of
+    analysis/beats.py (its modification time moved forward) plans the reduction and what follows, and no
+    simulation."""
+    beats = os.path.join(ROOT, "analysis", "beats.py")
+    st = os.stat(beats)
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    clean = smk("-n", "-d", str(smoke), *cfg)
+    assert clean.returncode == 0 and "rule reduce" not in clean.stdout, clean.stdout
+    try:
+        os.utime(beats, (st.st_atime, time.time() + 60))
+        p = smk("-n", "-d", str(smoke), *cfg)
+    finally:
+        os.utime(beats, (st.st_atime, st.st_mtime))
+    assert p.returncode == 0, p.stderr
+    rules = [l.strip() for l in p.stdout.splitlines() if l.strip().startswith("rule ")]
+    assert "rule reduce:" in rules and "rule convergence_table:" in rules, rules
+    assert not any(r.startswith(("rule simulate", "rule convergence_run", "rule stability_")) for r in rules), rules
 
 
 def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):

@@ -7,7 +7,8 @@ from snakemake.utils import Paramspace, validate
 
 validate(config, "../schemas/config.schema.yaml")
 
-from analysis.grid import check_base, estimate_minutes, fmt, run_config, sweep_table, variant_table  # noqa: E402
+from analysis.cost import request_minutes  # noqa: E402
+from analysis.grid import check_base, fmt, run_config, sweep_table, variant_table  # noqa: E402
 
 check_base(config)                       # solver-level validation of `base` before any job starts
 POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated

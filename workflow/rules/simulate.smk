@@ -12,7 +12,7 @@ rule simulate:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
     threads: 1
     resources:
-        runtime=lambda wc: estimate_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
+        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
         mem_mb=2000,
     group:
         "simulate"
@@ -33,7 +33,7 @@ rule simulate_variant:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant),
     threads: 1
     resources:
-        runtime=lambda wc: estimate_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
+        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
         mem_mb=2000,
     group:
         "simulate"

@@ -82,7 +82,8 @@ rule convergence_run:
             "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]}),
     threads: lambda wc: CONV.get("threads", 2) if int(wc.n) >= CONV.get("threads_from_n", 256) else 1
     resources:
-        runtime=lambda wc: int(10 * CONV_CASES[(wc.D, wc.Wo)]["beats"] * (int(wc.n) / 128) ** 3 / float(wc.dts)) + 10,
+        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, 1.0, {
+            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]})),
         mem_mb=3000,
     conda:
         "../envs/heartpump.yaml"

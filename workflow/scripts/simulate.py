@@ -2,7 +2,7 @@
 import logging
 import sys
 
-from solver.__main__ import setup_logging
+from solver.logs import setup_logging
 from solver.config import resolve
 from solver.run import run
 

@@ -3,7 +3,7 @@ import json
 import logging
 
 from analysis.stability import attempt, largest_stable_dt
-from solver.__main__ import setup_logging
+from solver.logs import setup_logging
 
 setup_logging(snakemake.log[0], console=False)
 raw = snakemake.params.solver
