@@ -1,4 +1,4 @@
-"""Delta kernels: moment conditions; spreading and interpolation are adjoint."""
+"""Delta kernels: moment conditions; spreading and interpolation are adjoint; each kernel's interpolation order."""
 import numpy as np
 import pytest
 
@@ -46,19 +46,37 @@ def test_spread_interpolate_adjoint(name, layout):
     assert abs(fx.sum() * h * h - F[:, 0].sum()) < 1e-12   # total force conserved
 
 
-def test_interpolation_order():
-    """Peskin's kernel interpolates a smooth field at O(h²), the cosine kernel at O(h)."""
-    errs = {name: [] for name in delta.KERNELS}
-    X = np.array([[0.3137, 0.6221], [0.5503, 0.1189]])
-    for n in (32, 64, 128):
-        h = 1.0 / n
-        x = np.arange(n) * h
-        XX, YY = np.meshgrid(x, x)
-        u = np.sin(2 * np.pi * XX) * np.cos(2 * np.pi * YY)
-        exact = np.sin(2 * np.pi * X[:, 0]) * np.cos(2 * np.pi * X[:, 1])
-        for name in delta.KERNELS:
-            U = np.zeros((2, 2))
-            delta.interpolate(u, u, X, U, delta.kernel_id(name), h, OFFSETS['collocated'])
-            errs[name].append(np.abs(U[:, 0] - exact).max())
-    p = np.log2(np.array(errs["peskin4"][:-1]) / np.array(errs["peskin4"][1:]))
-    assert np.all(p > 1.8), errs
+# interpolation order of each kernel in the registry: a new kernel must state its order here
+ORDER = {"cosine": 1, "peskin4": 2}
+
+
+def test_every_kernel_has_an_expected_order():
+    assert set(ORDER) == set(delta.KERNELS)
+
+
+def interpolation_errors(name, levels, points=64, seed=3):
+    """Max error of interpolating u = sin 2πx cos 2πy at `points` random points, per grid N in `levels`. Many
+    points, so the max samples every sub-cell position: the cosine kernel's O(h) term h·Σ rφ(r)·∇u depends on the
+    position within the cell (its first moment vanishes at 0 and ½ cell, peaks at 0.021), and a few points can
+    miss it."""
+    X = np.random.default_rng(seed).uniform(0, 1, (points, 2))
+    exact = np.sin(2 * np.pi * X[:, 0]) * np.cos(2 * np.pi * X[:, 1])
+    errs = []
+    for n in levels:
+        x = np.arange(n) / n
+        u = np.cos(2 * np.pi * x)[:, None] * np.sin(2 * np.pi * x)[None, :]     # u[j, i] = u(x_i, y_j)
+        U = np.zeros((points, 2))
+        delta.interpolate(u, u, X, U, delta.kernel_id(name), 1.0 / n, OFFSETS["collocated"])
+        errs.append(np.abs(U[:, 0] - exact).max())
+    return np.array(errs)
+
+
+@pytest.mark.parametrize("name", sorted(delta.KERNELS))
+def test_interpolation_order(name):
+    """Peskin's kernel interpolates a smooth field at O(h²), the cosine kernel at O(h) (its first moment is not
+    zero). The cosine kernel's O(h²) smoothing term hides its first order on coarse grids (≈ 20 h² against
+    ≈ 0.12 h here, equal at N ≈ 170; N = 32, 64, 128 give 1.80, 1.76), so the orders are measured at N = 512,
+    1024, 2048 (cosine 1.12, 1.04; peskin4 2.00, 2.02)."""
+    errs = interpolation_errors(name, (512, 1024, 2048))
+    p = np.log2(errs[:-1] / errs[1:])
+    assert np.all(np.abs(p - ORDER[name]) < 0.25), (name, errs, p)

@@ -103,24 +103,37 @@ def test_muscle_stiffness_mapping():
 
 
 def test_muscle_driver_wiring():
-    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "muscle": {"k_m": 1000.0, "activation": "point"}}, "grid": {"n": 64},
-                   "time": {"t_end": 0.01}})
+    """The racetrack's muscle driver: one cable step, then k_e = k_m·max(v, 0)⁴ at each station (point
+    activation: negative potentials give 0), 0 at the stations outside the excitable region; the driver's k_m is
+    the per-length k_m (1000) times the flexible section's node spacing ds_flex = flexible_length / (stations + 1)
+    (the m + 1 section nodes bound m intervals and carry m − 1 muscle stations); the cable step is dt_f = dt·F/T."""
+    cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "frequency": 2.0,          # T = 0.5: F/T ≠ F
+                             "muscle": {"k_m": 1000.0, "activation": "point"}},
+                   "grid": {"n": 64}, "time": {"t_end": 0.01}})
     scene, sim = prepare(cfg)
     model = scene.model
     driver = model.drivers[0]
+    assert driver.period == pytest.approx(0.5, rel=1e-12)
     muscles = next(f for f in model.forces if f.name == "muscles")
     cable = driver.cable
     cable.v[:] = np.linspace(-0.2, 1.0, cable.n)
     cable.w[:] = 0.0
     cable.p.stimulus = 0.0
-    v_before = cable.v.copy()
     driver(model, 0.0, sim.dt)                 # one cable step, then the stiffness update
     station_v = driver.station_v()
-    assert np.allclose(muscles.stiffness, driver.k_m * np.maximum(station_v, 0) ** 4)
+    # the cases the assertions below tell apart are present: clipped (v < 0) and active stations inside the
+    # excitable region, and stations outside it (those beyond the cable's far end would read its v ≈ 1 unmasked)
+    assert np.any(driver.inside & (station_v < 0)) and np.any(driver.inside & (station_v > 0.1))
+    assert np.any(~driver.inside)
+    assert np.allclose(muscles.stiffness, driver.k_m * np.maximum(station_v, 0) ** 4, rtol=1e-12, atol=0)
     assert np.all(muscles.stiffness[~driver.inside] == 0)            # stations outside the excitable region
-    assert np.any(muscles.stiffness > 0) and np.any(v_before < 0)
-    assert abs(driver.k_m - 1000.0 * (cfg["scene"]["flexible_length"] / len(muscles.a + 1))) < 0.1 * driver.k_m
-    assert abs(cable.dt - sim.dt * cable.beat) < 1e-12                 # dt_f = dt·F/T with T = 1
+    assert np.all(muscles.stiffness[driver.inside & (station_v <= 0)] == 0)    # clipped, not (−v)⁴
+    assert np.any(muscles.stiffness > 0)
+    stations = len(muscles.a)
+    assert stations == len(driver.inside)                            # one muscle spring per station
+    ds_flex = cfg["scene"]["flexible_length"] / (stations + 1)
+    assert driver.k_m == pytest.approx(1000.0 * ds_flex, rel=1e-12)
+    assert cable.dt == pytest.approx(sim.dt * cable.beat / driver.period, rel=1e-12)   # dt_f = dt·F/T
 
 
 def beat_impulse(n, D, activation, steps=2000):

@@ -1,6 +1,8 @@
 """Stability probes: a too-large fixed dt is caught cleanly, an out-of-range case is refused, auto is stable."""
 import math
 
+import pytest
+
 from analysis.stability import attempt, largest_stable_dt
 
 BASE = {"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0}, "grid": {"n": 64},
@@ -20,11 +22,20 @@ def test_out_of_range_case_refused():
 
 
 def test_bisection_brackets_the_limit():
+    """The bisection finds an unstable dt (a bracket exists) and the bracket holds the structural limit
+    Δt* = 2/√λ_max of solver/dt_estimate.py: measured [0.98, 1.03]·Δt* for this racetrack (auto = 0.7 Δt*)."""
     ok = attempt(BASE)
-    r = largest_stable_dt(BASE, ok["dt"], iterations=2, probe_steps=300, hi_factor=16.0)
+    limit = ok["limit_combined"]                 # Δt* of the linearised IB operator (dt_estimate.structural_dt)
+    assert math.isfinite(limit) and ok["dt"] == pytest.approx(0.7 * limit, rel=0.02)   # auto = safety·Δt*
+    r = largest_stable_dt(BASE, ok["dt"], iterations=5, probe_steps=300, hi_factor=4.0)
+    lo, hi = r["largest_stable_dt"], r["smallest_unstable_dt"]
     assert r["auto_stable"] == 1
-    assert ok["dt"] <= r["largest_stable_dt"] < r["smallest_unstable_dt"] <= 16 * ok["dt"] or \
-        math.isnan(r["smallest_unstable_dt"])
+    assert math.isfinite(hi), f"no instability found up to 4 × auto: {r}"
+    assert ok["dt"] <= lo < hi <= 4 * ok["dt"]
+    assert hi / lo == pytest.approx(4.0 ** (1 / 32), rel=1e-9)      # 5 bisections in log dt of [auto, 4 auto]
+    # the bracket sits at the estimate (within 10 %): the largest stable dt is not far below Δt*, the smallest
+    # unstable one not far above it
+    assert 0.9 * limit <= lo <= 1.1 * limit and 0.9 * limit <= hi <= 1.1 * limit, (lo / limit, hi / limit)
 
 
 def test_default_scheme_survives_many_beats_at_the_largest_womersley():
