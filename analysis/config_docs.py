@@ -1,19 +1,22 @@
-"""Write config/README.md from the two schemas (workflow keys and solver keys): `python -m analysis.config_docs`."""
+"""Write config/README.md from the one schema system (solver.schema.Spec trees): the study keys
+(analysis.study.STUDY) and the solver keys (solver.config): `python -m analysis.config_docs`."""
 import os
 import sys
 
-import yaml
+from solver.config import keys_markdown, walk
 
-from solver.config import keys_markdown
+from .study import STUDY
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HEADER = """# Configuration
 
 A study config (`config/config.yaml`, `config/paper.yaml`, `config/smoke.yaml`) has the workflow keys below;
 its `base` section is a solver config (the solver keys further down), shared by every run, to which each sweep
-point adds `scene.D`, `scene.womersley` and `scene.stiffness`. `snakemake` validates the study config against
-`workflow/schemas/config.schema.yaml` and every run's solver config against the solver schema before any job
-starts. This file is generated: `python -m analysis.config_docs`.
+point adds `scene.D`, `scene.womersley` and `scene.stiffness`. Both kinds of keys are declared in one schema
+system (`Spec` trees: `analysis/study.py` for the study, `solver/config.py` and each scene for the solver);
+`snakemake` resolves the study config (`workflow/rules/common.smk`: every default filled, a bad key refused with
+its name and allowed range) and every run's solver config before any job starts. This file is generated:
+`python -m analysis.config_docs`.
 
 Units: the racetrack is non-dimensional. Box side L = 1, ρ = 1, one beat (1/f) is one time unit; M, L, T in the
 units column are mass, length and time in those units; "FHN" units are the FitzHugh-Nagumo cable's own.
@@ -28,21 +31,9 @@ under `overrides:` (`match` some axis values, `set` dotted keys).
 """
 
 
-def workflow_rows(schema, prefix=""):
-    rows = []
-    for k, v in schema.get("properties", {}).items():
-        key = prefix + k
-        rows.append(f"| `{key}` | {v.get('description', '')} | `{v.get('default', '')}` |")
-        if v.get("type") == "object" and "properties" in v:
-            rows += workflow_rows(v, key + ".")
-    return rows
-
-
 def text():
-    schema = yaml.safe_load(open(os.path.join(ROOT, "workflow", "schemas", "config.schema.yaml")))
-    rows = ["| key | meaning | default |", "|---|---|---|"] + workflow_rows(schema)
-    rows.append("| `sweeps.<name>.D`, `.Wo`, `.stiffness` | lists of FHN diffusivity, Womersley number, stiffness "
-                "multiplier; the sweep is their product | |")
+    rows = ["| key | meaning | default | allowed |", "|---|---|---|---|"]
+    rows += [f"| `{key}` | {v.desc} | `{v.default!r}` | {v.range_text()} |" for key, v in walk(STUDY)]
     return HEADER + "\n".join(rows) + "\n\n## Solver keys\n\n" + keys_markdown() + "\n"
 
 

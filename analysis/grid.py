@@ -1,4 +1,5 @@
-"""Sweep grids: named sweeps -> one deduplicated table of run points; per-point solver configs."""
+"""Sweep grids: named sweeps -> one deduplicated table of run points; per-point solver configs (of a study
+config resolved by analysis.study.resolve_study: every default filled)."""
 import copy
 import itertools
 
@@ -35,9 +36,8 @@ def variant_table(config):
     """Variant points: the sweeps with `set`, plus a perturbed second realisation (variant `replicate`) of
     every base point with Wo >= statistics.replicate_from_wo."""
     v = sweep_table(config["sweeps"], variants=True)
-    st = config.get("statistics", {})
     base = sweep_table(config["sweeps"])
-    rep = base[base.Wo >= st.get("replicate_from_wo", 10.0)].assign(variant=REPLICATE)
+    rep = base[base.Wo >= config["statistics"]["replicate_from_wo"]].assign(variant=REPLICATE)
     return pd.concat([v, rep[v.columns]], ignore_index=True)
 
 
@@ -46,8 +46,8 @@ def variant_set(config, variant):
     if variant == "base":
         return {}
     if variant == REPLICATE:
-        p = config.get("statistics", {}).get("perturbation", {})
-        return {"scene.perturbation.amplitude": p.get("amplitude", 0.1), "scene.perturbation.seed": p.get("seed", 1)}
+        p = config["statistics"]["perturbation"]
+        return {"scene.perturbation.amplitude": p["amplitude"], "scene.perturbation.seed": p["seed"]}
     return dict(config["sweeps"][variant]["set"])
 
 
@@ -73,28 +73,10 @@ def run_config(config, D, Wo, stiffness, extra=None, variant="base"):
     raw.setdefault("scene", {})
     raw["scene"].update({"type": "racetrack", "D": float(D), "womersley": float(Wo), "stiffness": float(stiffness)})
     point = {"D": float(D), "Wo": float(Wo), "stiffness": float(stiffness)}
-    for ov in config.get("overrides", []):
+    for ov in config["overrides"]:
         if all(float(point[k]) == float(v) for k, v in ov["match"].items()):
             for k, v in ov["set"].items():
                 set_dotted(raw, k, v)
     for k, v in {**variant_set(config, variant), **(extra or {})}.items():
         set_dotted(raw, k, v)
     return raw
-
-
-def check_base(config):
-    """Resolve every sweep point once with the solver's validator: a bad key fails before any job runs."""
-    from solver.config import ConfigError, resolve
-    bad = []
-    points = pd.concat([sweep_table(config["sweeps"]).assign(variant="base"), variant_table(config)])
-    for r in points.itertuples():
-        try:
-            resolve(run_config(config, r.D, r.Wo, r.stiffness, variant=r.variant))
-        except ConfigError as e:
-            bad.append(f"point D={r.D}, Wo={r.Wo}, stiffness={r.stiffness} ({r.variant}): " + "; ".join(e.errors))
-    for ov in config.get("overrides", []):
-        unknown = set(ov["match"]) - set(AXES)
-        if unknown:
-            bad.append(f"overrides.match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
-    if bad:
-        raise ValueError("invalid config:\n  " + "\n  ".join(bad[:10]))

@@ -1,6 +1,6 @@
 # Default study: the paper's sweeps at the default resolution (N = 128), sized to finish within about an
 # hour on a 2-core machine with `snakemake --cores 2`. Every key is described in config/README.md and in
-# workflow/schemas/config.schema.yaml.
+# analysis/study.py (the study keys) and the solver schema.
 
 # Base racetrack configuration shared by every sweep point (any solver key; validated by the solver).
 base:

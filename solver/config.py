@@ -153,12 +153,15 @@ def load(path, overrides=()):
 
 
 def walk(tree, prefix=""):
-    """(dotted key, Spec) for every leaf of a schema tree."""
+    """(dotted key, Spec) for every leaf of a schema tree, the fields of 'records' (key[].field) and 'named'
+    (key.<name>.field) specs after the spec itself."""
     for k, v in tree.items():
         if isinstance(v, dict):
             yield from walk(v, prefix + k + ".")
         else:
             yield prefix + k, v
+            if v.fields:
+                yield from walk(v.fields, prefix + k + ("[]." if v.type == "records" else ".<name>."))
 
 
 def describe(tree, prefix=""):

@@ -13,19 +13,29 @@ class ConfigError(ValueError):
 
 
 class Spec:
-    """A leaf of the schema: type ('number', 'integer', 'bool', 'string', 'list', 'number_or_auto'),
-    default, allowed range [lo, hi] (open ends with lo_open/hi_open) or choices, description, units."""
+    """A leaf of the schema: type ('number', 'integer', 'bool', 'string', 'list', 'number_or_auto', 'mapping'
+    (any mapping), 'records' (a list of mappings, each validated against `fields`), 'named' (a mapping of
+    names to mappings validated against `fields`)), default, allowed range [lo, hi] (open ends with
+    lo_open/hi_open) or choices, description, units; `required`: the fields a record must give (a field whose
+    default is None is optional and means "not set")."""
 
     def __init__(self, type, default, desc="", lo=None, hi=None, lo_open=False, hi_open=False,
-                 choices=None, units="1"):
+                 choices=None, units="1", fields=None, required=()):
         self.type, self.default, self.desc = type, default, desc
         self.lo, self.hi, self.lo_open, self.hi_open = lo, hi, lo_open, hi_open
         self.choices, self.units = choices, units
+        self.fields, self.required = fields or {}, tuple(required)
 
     def range_text(self):
         """The allowed values as text (error messages, `python -m solver keys`, config/README.md)."""
         if self.type == "bool":
             return "true or false"
+        if self.type == "mapping":
+            return "a mapping"
+        if self.type in ("records", "named"):
+            keys = ", ".join(self.fields) + (f" (required: {', '.join(self.required)})" if self.required else "")
+            return ("a list of mappings" if self.type == "records" else "a mapping of names to mappings") + \
+                " with keys " + keys
         if self.type == "list":
             items = self._item_text()
             return "a list" + (", each item " + items if items else "")
@@ -126,6 +136,8 @@ def validate_tree(tree, data, prefix, errors):
     for key, spec in tree.items():
         if isinstance(spec, dict):
             out[key] = validate_tree(spec, data.get(key, {}), f"{prefix}{key}.", errors)
+        elif spec.type in ("records", "named", "mapping"):      # defaults normalised like given values
+            out[key] = _check_items(spec, prefix + key, copy.deepcopy(data.get(key, spec.default)), errors)
         elif key in data:
             v = spec.check(prefix + key, data[key])
             if isinstance(v, _Bad):
@@ -136,3 +148,24 @@ def validate_tree(tree, data, prefix, errors):
         else:
             out[key] = copy.deepcopy(spec.default)
     return out
+
+
+def _check_items(spec, key, value, errors):
+    """A 'mapping', or every item of 'records' / 'named' validated against spec.fields (defaults filled)."""
+    kind = list if spec.type == "records" else dict
+    if not isinstance(value, kind):
+        errors.append(f"{key}: must be {spec.range_text()} (got {value!r})")
+        return copy.deepcopy(spec.default)
+    if spec.type == "mapping":
+        return copy.deepcopy(value)
+    items = enumerate(value) if spec.type == "records" else value.items()
+    out = {}
+    for name, item in items:
+        where = f"{key}[{name}]" if spec.type == "records" else f"{key}.{name}"
+        if not isinstance(item, dict):
+            errors.append(f"{where}: must be a mapping with keys {', '.join(spec.fields)} (got {item!r})")
+            continue
+        errors.extend(f"{where}.{r}: required" for r in spec.required if r not in item)
+        out[name] = validate_tree(spec.fields, item, where + ".", errors)
+    return list(out.values()) if spec.type == "records" else out
+

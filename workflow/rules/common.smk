@@ -3,14 +3,13 @@ import math
 import os
 
 import pandas as pd
-from snakemake.utils import Paramspace, validate
+from snakemake.utils import Paramspace
 
-validate(config, "../schemas/config.schema.yaml")
+from analysis.cost import request_minutes
+from analysis.grid import fmt, run_config, sweep_table, variant_table
+from analysis.study import default_n, resolve_study
 
-from analysis.cost import request_minutes  # noqa: E402
-from analysis.grid import check_base, fmt, run_config, sweep_table, variant_table  # noqa: E402
-
-check_base(config)                       # solver-level validation of `base` before any job starts
+config.update(resolve_study(config))     # every default filled; a bad key (study or solver) fails here
 POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
 paramspace = Paramspace(POINTS, filename_params="*")
 RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
@@ -48,10 +47,10 @@ def figure_files(name):
     return expand("results/figures/{name}.{ext}", name=name, ext=FIGFMT)
 
 
-FIG = config.get("figures", {})
+FIG = config["figures"]
 FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
-                + [f"ustar_time_D~{fmt(D)}" for D in FIG.get("ustar_time_D", [0.1, 100.0])]
-                + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG.get("ustar_diff_Wo", [0.1, 10.0])])
+                + [f"ustar_time_D~{fmt(D)}" for D in FIG["ustar_time_D"]]
+                + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG["ustar_diff_Wo"]])
 FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
 
 
@@ -71,10 +70,10 @@ def existing(*paths):
 def conv_case(conv, case, n_default):
     """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n,
     dt_factors, beats and statistics replace the global ones)."""
-    beats = float(case.get("beats", conv.get("beats", 3)))
-    levels = sorted({(n, fmt(1.0)) for n in case.get("n", conv.get("n", [64, 128, 256]))}
-                    | {(n_default, fmt(f)) for f in case.get("dt_factors", conv.get("dt_factors", [1.0, 0.5, 0.25]))})
+    beats = float(case["beats"] or conv["beats"])
+    levels = sorted({(int(n), fmt(1.0)) for n in case["n"] or conv["n"]}
+                    | {(n_default, fmt(f)) for f in case["dt_factors"] or conv["dt_factors"]})
     keys = {"time.t_end": beats, "scene.beats.min": int(math.ceil(beats)), "scene.beats.average": 1}
-    if case.get("statistics", conv.get("statistics")):
-        keys["scene.beats.statistics"] = case.get("statistics", conv.get("statistics"))
+    if case["statistics"]:
+        keys["scene.beats.statistics"] = case["statistics"]
     return {"levels": levels, "keys": keys, "beats": beats}

@@ -7,7 +7,7 @@ rule stimulus_table:
     log:
         "results/logs/stimulus.log",
     params:
-        D=config.get("stimulus", {}).get("D", [0.1, 1.0, 10.0, 100.0, 1000.0]),
+        D=config["stimulus"]["D"],
         scene=config["base"].get("scene", {}),
     threads: 1
     resources:

@@ -40,15 +40,15 @@ rule fig_geometry:
 
 rule fig_ustar_time:
     input:
-        lambda wc: [run_path(wc.D, Wo, 1.0) for Wo in FIG.get("ustar_time_Wo", [0.1, 1.0, 10.0])],
+        lambda wc: [run_path(wc.D, Wo, 1.0) for Wo in FIG["ustar_time_Wo"]],
     output:
         figure_files("ustar_time_D~{D}"),
     log:
         "results/logs/figures/ustar_time_D~{D}.log",
     params:
         figure="ustar_time",
-        beats=FIG.get("beats_shown", 1),
-        inset_beat=FIG.get("inset_beat", 0),
+        beats=FIG["beats_shown"],
+        inset_beat=FIG["inset_beat"],
     threads: 1
     resources:
         runtime=15,
@@ -61,15 +61,15 @@ rule fig_ustar_time:
 
 rule fig_ustar_diff:
     input:
-        lambda wc: [run_path(D, wc.Wo, 1.0) for D in FIG.get("ustar_diff_D", [0.1, 1.0, 10.0, 100.0])],
+        lambda wc: [run_path(D, wc.Wo, 1.0) for D in FIG["ustar_diff_D"]],
     output:
         figure_files("ustar_diff_Wo~{Wo}"),
     log:
         "results/logs/figures/ustar_diff_Wo~{Wo}.log",
     params:
         figure="ustar_diff",
-        beats=FIG.get("beats_shown", 1),
-        inset_beat=FIG.get("inset_beat", 0),
+        beats=FIG["beats_shown"],
+        inset_beat=FIG["inset_beat"],
     threads: 1
     resources:
         runtime=15,
@@ -91,7 +91,7 @@ rule fig_mean_ustar:
         axis="stiffness|wo",
     params:
         figure="mean_ustar",
-        stiffness_Wo=FIG.get("stiffness_Wo", 1.0),
+        stiffness_Wo=FIG["stiffness_Wo"],
     threads: 1
     resources:
         runtime=15,

@@ -1,7 +1,6 @@
 # The bifurcation map (`snakemake regime_map`): its own target, sharing run files with the sweeps.
-REGIME = config.get("regime_map", {})
-REGIME_RUNS = sorted({run_path(D, Wo, REGIME.get("stiffness", 1.0)) for D in REGIME.get("D", [])
-                      for Wo in REGIME.get("Wo", [])})
+REGIME = config["regime_map"]
+REGIME_RUNS = sorted({run_path(D, Wo, REGIME["stiffness"]) for D in REGIME["D"] for Wo in REGIME["Wo"]})
 REGIME_OUT = ["results/tables/regime_map.csv", "results/tables/regime_transitions.csv",
               "results/tables/regime_electro.csv", "results/regime_map.md",
               *figure_files("regime_map_lines"), *figure_files("regime_map_grid"), *figure_files("regime_map_electro")]
@@ -24,7 +23,7 @@ rule regime_map_table:
         "results/logs/regime_map.log",
     params:
         n_default=N_DEFAULT,
-        electro_D=REGIME.get("electro_D", []),
+        electro_D=REGIME["electro_D"],
     threads: 1
     resources:
         runtime=30,

@@ -1,24 +1,24 @@
 # Verification targets: `snakemake convergence` (error against run time) and `snakemake stability`.
-CONV = config.get("convergence", {})
-STAB = config.get("stability", {})
-N_DEFAULT = config["base"].get("grid", {}).get("n", 128)
-CONV_CASE_LIST = CONV.get("cases", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}])
+CONV = config["convergence"]
+STAB = config["stability"]
+N_DEFAULT = default_n(config)
+CONV_CASE_LIST = CONV["cases"]
 CONV_CASES = {(fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT) for c in CONV_CASE_LIST}
 if len(CONV_CASES) < len(CONV_CASE_LIST):
     raise ValueError("convergence.cases: two cases with the same (D, Wo); merge them into one")
 CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for (D, Wo), c in CONV_CASES.items()
              for n, s in c["levels"]]
 STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
-                    s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])],
-                    D=[fmt(x) for x in STAB.get("D", [100.0])])
+                    s=[fmt(x) for x in STAB["stiffness"]], Wo=[fmt(x) for x in STAB["Wo"]],
+                    D=[fmt(x) for x in STAB["D"]])
 STAB_BISECT = sorted(set(
     expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
-           s=[fmt(x) for x in STAB.get("stiffness", [1.0])], Wo=[fmt(x) for x in STAB.get("Wo", [1.0])], sp=fmt(0.5))
+           s=[fmt(x) for x in STAB["stiffness"]], Wo=[fmt(x) for x in STAB["Wo"]], sp=fmt(0.5))
     + expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json", s=fmt(1.0),
-             Wo=[fmt(x) for x in STAB.get("Wo", [1.0])], sp=[fmt(x) for x in STAB.get("spacing", [0.5])])))
-MEMBRANE = STAB.get("membrane", {})
-STAB_MEMBRANE = expand("results/stability/membrane/n~{n}_layout~{layout}.json", n=MEMBRANE.get("n", [64, 128]),
-                       layout=MEMBRANE.get("layout", ["staggered", "collocated"]))
+             Wo=[fmt(x) for x in STAB["Wo"]], sp=[fmt(x) for x in STAB["spacing"]])))
+MEMBRANE = STAB["membrane"]
+STAB_MEMBRANE = expand("results/stability/membrane/n~{n}_layout~{layout}.json", n=MEMBRANE["n"],
+                       layout=MEMBRANE["layout"])
 
 
 CONV_OUT = ["results/tables/convergence.csv", "results/tables/convergence_fhn.csv",
@@ -26,12 +26,12 @@ CONV_OUT = ["results/tables/convergence.csv", "results/tables/convergence_fhn.cs
 STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.csv",
             "results/tables/stability_membrane.csv", *figure_files("stability")]
 # the report includes the verification sections when report.verification is true (the default)
-VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config.get("report", {}).get("verification", True) else []
+VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config["report"]["verification"] else []
 
 
-FINE_N = CONV.get("fine_n", [512])
+FINE_N = CONV["fine_n"]
 FINE_TABLE = "results/tables/convergence_fine.csv"
-FINE_CASES = [(D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV.get("fine_max_wo", 1.0)]
+FINE_CASES = [(D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV["fine_max_wo"]]
 FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" for D, Wo in FINE_CASES
              for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
 
@@ -80,7 +80,7 @@ rule convergence_run:
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, 1.0, {
             "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]}),
-    threads: lambda wc: CONV.get("threads", 2) if int(wc.n) >= CONV.get("threads_from_n", 256) else 1
+    threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, 1.0, {
             "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]})),
@@ -102,8 +102,8 @@ rule convergence_table:
     params:
         cases=[{"D": D, "Wo": Wo, "levels": c["levels"]} for (D, Wo), c in CONV_CASES.items()],
         n_default=N_DEFAULT,
-        fhn_dx=CONV.get("fhn_dx", [4.0, 2.0, 1.0, 0.5, 0.25]),
-        fhn_dt=CONV.get("fhn_dt", [0.1, 0.05, 0.025, 0.0125]),
+        fhn_dx=CONV["fhn_dx"],
+        fhn_dt=CONV["fhn_dt"],
     threads: 1
     resources:
         runtime=15,
@@ -120,7 +120,7 @@ rule stability_case:
     log:
         "results/logs/stability/stiffness~{s}_Wo~{Wo}_D~{D}.log",
     params:
-        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.s, {"time.t_end": float(STAB.get("beats", 0.25)),
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.s, {"time.t_end": float(STAB["beats"]),
                                                                  "scene.beats.min": 1000}),
     threads: 1
     resources:
@@ -140,9 +140,9 @@ rule stability_bisect:
     log:
         "results/logs/stability/bisect_stiffness~{s}_Wo~{Wo}_spacing~{sp}.log",
     params:
-        solver=lambda wc: run_config(config, STAB.get("bisection_D", 100.0), wc.Wo, wc.s,
+        solver=lambda wc: run_config(config, STAB["bisection_D"], wc.Wo, wc.s,
                                      {"scene.beats.min": 1000, "scene.spacing": float(wc.sp)}),
-        iterations=STAB.get("bisection_steps", 5),
+        iterations=STAB["bisection_steps"],
         t_end=None,
     threads: 1
     resources:
@@ -165,7 +165,7 @@ rule stability_membrane:
         n=r"\d+",
     params:
         solver=lambda wc: {**membrane_config(int(wc.n)), "grid": {"n": int(wc.n), "layout": wc.layout}},
-        iterations=STAB.get("bisection_steps", 5),
+        iterations=STAB["bisection_steps"],
         t_end=1.5,
     threads: 1
     resources:

@@ -1,0 +1,130 @@
+"""The study config (config/*.yaml): its schema in the solver's own schema system (solver.schema.Spec), so
+that one system validates the study and every run, fills every default and writes config/README.md.
+
+`resolve_study(raw)` returns the config with every default filled, or raises ConfigError naming each bad key;
+then every sweep point's solver config is resolved once (a bad solver key fails before any job runs)."""
+from solver.config import COMMON, resolve
+from solver.schema import ConfigError, Spec, validate_tree
+
+from .grid import AXES, run_config, sweep_table, variant_table
+
+POSITIVE = {"lo": 0, "lo_open": True}
+D_MAP = [0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0, 17.8, 31.6, 56.2, 100.0, 178.0, 316.0, 562.0, 1000.0]
+
+SWEEP = {
+    "D": Spec("list", None, "FHN diffusivities", **POSITIVE),
+    "Wo": Spec("list", None, "Womersley numbers", **POSITIVE),
+    "stiffness": Spec("list", None, "multipliers of the reference stretching and bending stiffness", **POSITIVE),
+    "set": Spec("mapping", {}, "dotted solver keys set on every point of this sweep: makes it a variant named after "
+                "the sweep (runs in results/runs/<name>/)"),
+}
+CASE = {
+    "D": Spec("number", None, "FHN diffusivity of the case", **POSITIVE),
+    "Wo": Spec("number", None, "Womersley number of the case", **POSITIVE),
+    "n": Spec("list", None, "grid sizes of this case (default: convergence.n)", lo=16),
+    "dt_factors": Spec("list", None, "fractions of the auto step (default: convergence.dt_factors)", lo=0,
+                       lo_open=True, hi=1),
+    "beats": Spec("number", None, "beats of this case's runs (default: convergence.beats)", **POSITIVE),
+    "statistics": Spec("string", None, "scene.beats.statistics of this case's runs", choices=["auto", "batch"]),
+}
+STUDY = {
+    "base": Spec("mapping", {}, "solver configuration shared by every racetrack run (the solver keys below; "
+                 "each sweep point adds scene.D, scene.womersley, scene.stiffness)"),
+    "sweeps": Spec("named", {}, "named sweeps; each is the product of its D, Wo and stiffness lists", fields=SWEEP,
+                   required=("D", "Wo", "stiffness")),
+    "overrides": Spec("records", [], "per-point overrides: `match` (axis -> value) selects points, `set` maps "
+                      "dotted solver keys to values", fields={
+                          "match": Spec("mapping", {}, "axis -> value, e.g. {Wo: 10.0}"),
+                          "set": Spec("mapping", {}, "dotted key -> value, e.g. {time.t_end: 30.0}")},
+                      required=("match", "set")),
+    "statistics": {
+        "replicate_from_wo": Spec("number", 10.0, "base points with Wo >= this get a second realisation "
+                                  "(variant replicate)", **POSITIVE),
+        "perturbation": {
+            "amplitude": Spec("number", 0.1, "amplitude of the replicate's smooth seeded bend of each flexible "
+                              "wall, grid cells", lo=0, lo_open=True, hi=0.5),
+            "seed": Spec("integer", 1, "random seed of the replicate's perturbation", lo=0)}},
+    "stimulus": {"D": Spec("list", [0.1, 1.0, 10.0, 100.0, 1000.0], "diffusivities of the stimulus-threshold "
+                           "table (rule stimulus_table, FHN cable alone)", **POSITIVE)},
+    "fhn_waves": {"D": Spec("list", [0.1, 1.0, 10.0, 100.0], "diffusivities of the FHN travelling-wave figure",
+                            **POSITIVE),
+                  "beats": Spec("number", 1.0, "simulated beats of those cable runs", **POSITIVE)},
+    "figures": {
+        "ustar_time_D": Spec("list", [0.1, 100.0], "one U*(t) figure per D"),
+        "ustar_time_Wo": Spec("list", [0.1, 1.0, 10.0], "Wo lines in those figures"),
+        "ustar_diff_Wo": Spec("list", [0.1, 10.0], "one U*(t) figure per Wo"),
+        "ustar_diff_D": Spec("list", [0.1, 1.0, 10.0, 100.0], "D lines in those figures"),
+        "stiffness_Wo": Spec("number", 1.0, "Wo of the stiffness figure"),
+        "beats_shown": Spec("integer", 1, "beats shown in the zoomed inset of the U*(t) figures", lo=1),
+        "inset_beat": Spec("integer", 0, "first beat (from 1) of that inset; 0: the last complete beats of the "
+                           "shortest run in the figure", lo=0)},
+    "convergence": {
+        "cases": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}], "reference cases (default "
+                      "stiffness) of `snakemake convergence`; per-case keys replace the global ones",
+                      fields=CASE, required=("D", "Wo")),
+        "n": Spec("list", [64, 128, 256], "grid sizes of the N path", lo=16),
+        "dt_factors": Spec("list", [1.0, 0.5, 0.25], "fractions of the auto step at the default N (dt path)", lo=0,
+                           lo_open=True, hi=1),
+        "beats": Spec("number", 3.0, "fixed number of beats of every refinement run", **POSITIVE),
+        "fhn_dx": Spec("list", [4.0, 2.0, 1.0, 0.5, 0.25], "FHN cable spacings (FHN length units)", **POSITIVE),
+        "fhn_dt": Spec("list", [0.1, 0.05, 0.025, 0.0125], "FHN time steps (FHN time units)", **POSITIVE),
+        "threads": Spec("integer", 2, "threads of one convergence run with N >= threads_from_n (Snakemake caps it "
+                        "at --cores)", lo=1),
+        "threads_from_n": Spec("integer", 256, "smallest N whose convergence runs use several threads", lo=16),
+        "fine_n": Spec("list", [512], "extra grid sizes of the opt-in target convergence_fine", lo=16),
+        "fine_max_wo": Spec("number", 1.0, "largest Wo of the cases refined by convergence_fine", **POSITIVE)},
+    "stability": {
+        "stiffness": Spec("list", [1.0, 10.0, 100.0, 1000.0], "stiffness multipliers", **POSITIVE),
+        "Wo": Spec("list", [0.1, 30.0, 100.0], "Womersley numbers", **POSITIVE),
+        "D": Spec("list", [0.1, 100.0, 1000.0], "FHN diffusivities", **POSITIVE),
+        "beats": Spec("number", 0.25, "simulated beats per case", **POSITIVE),
+        "bisection_steps": Spec("integer", 5, "bisection iterations for the largest stable dt", lo=1),
+        "bisection_D": Spec("number", 100.0, "D of the bisection probes", **POSITIVE),
+        "spacing": Spec("list", [0.5], "Lagrangian spacings (fractions of h) of extra bisections at stiffness 1",
+                        lo=0.1, hi=1.0),
+        "membrane": {"n": Spec("list", [64, 128], "grid sizes of the rubber-band bisections", lo=16),
+                     "layout": Spec("list", ["staggered", "collocated"], "grid layouts of the rubber-band "
+                                    "bisections", choices=["staggered", "collocated"])}},
+    "regime_map": {
+        "D": Spec("list", D_MAP, "FHN diffusivities of the bifurcation map (log grid)", **POSITIVE),
+        "Wo": Spec("list", [0.3, 1.0, 3.0], "Womersley numbers of the map", **POSITIVE),
+        "stiffness": Spec("number", 1.0, "stiffness multiplier of the map", **POSITIVE),
+        "electro_D": Spec("list", [], "extra D values of the cable-alone electrophysiology table", **POSITIVE)},
+    "report": {"verification": Spec("bool", True, "include the convergence and stability sections (runs those "
+                                    "targets)")},
+}
+REQUIRED = ("base", "sweeps")
+
+
+def resolve_study(raw):
+    """The study config with every default filled; ConfigError naming every bad key (the study's keys, then
+    every sweep point's solver config)."""
+    errors = [f"{k}: required" for k in REQUIRED if k not in (raw or {})]
+    cfg = validate_tree(STUDY, raw or {}, "", errors)
+    for i, ov in enumerate(cfg["overrides"]):
+        unknown = set(ov["match"]) - set(AXES)
+        if unknown:
+            errors.append(f"overrides[{i}].match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
+    if not errors:
+        errors += point_errors(cfg)
+    if errors:
+        raise ConfigError(errors)
+    return cfg
+
+
+def point_errors(cfg, limit=10):
+    """Resolve every sweep point (base and variants) once with the solver's validator."""
+    bad = []
+    points = [r for r in sweep_table(cfg["sweeps"]).assign(variant="base").itertuples()]
+    points += list(variant_table(cfg).itertuples())
+    for r in points:
+        try:
+            resolve(run_config(cfg, r.D, r.Wo, r.stiffness, variant=r.variant))
+        except ConfigError as e:
+            bad.append(f"point D={r.D}, Wo={r.Wo}, stiffness={r.stiffness} ({r.variant}): " + "; ".join(e.errors))
+    return bad[:limit]
+
+
+def default_n(cfg):
+    """The default grid size of the study: base grid.n, else the solver's default."""
+    return int(cfg["base"].get("grid", {}).get("n", COMMON["grid"]["n"].default))
