@@ -8,10 +8,10 @@ inside the loop (tracemalloc), and peak resident memory.
 Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab3`: the schemes' timing blocks
 alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
 Wo = 1) with dt: auto, ms per step, its ratio to the 8-FFT time (median of paired step blocks and FFT probes),
-the share of each phase of the step (instrumented run), steps per beat and wall seconds per beat (steps per
-beat × ms per step)."""
+the share of each phase of the step (each phase's own function timed alone on the model's arrays, against the
+median step time; "other" is the rest: position updates, loop overhead), steps per beat and wall seconds per beat
+(steps per beat × ms per step). Every timing runs the solver's own code unmodified."""
 import argparse
-import contextlib
 import resource
 import time
 import tracemalloc
@@ -19,7 +19,6 @@ import tracemalloc
 import numpy as np
 
 from . import delta
-
 from .fhn import Cable, FHNParams
 from .forces import Springs, Targets
 from .grid import Grid
@@ -65,31 +64,62 @@ def time_cable(n_nodes, dt_f, steps, repeats):
     return float(np.median(samples))
 
 
-@contextlib.contextmanager
-def phase_timer(model, acc):
-    """Accumulate wall seconds per phase of IBModel.step into `acc` while active (wraps the calls)."""
-    def timed(name, fn):
-        def call(*args):
-            t0 = time.perf_counter()
-            out = fn(*args)
-            acc[name] = acc.get(name, 0.0) + time.perf_counter() - t0
-            return out
-        return call
-    saved = {k: getattr(delta, k) for k in ("interpolate", "spread")}
-    names = {"interpolate": "interpolation", "spread": "spreading"}
-    for k, fn in saved.items():
-        setattr(delta, k, timed(names[k], fn))
-    fl = model.fluid
-    fl.step = timed("fluid", fl.step)
-    model.compute_forces = timed("forces", model.compute_forces)
-    model.drivers = [timed("FHN + muscles", d) for d in model.drivers]
+def fft_time(fluid, repeats=50):
+    """Median seconds of the 8 real FFTs of one midpoint step (4 r2c + 4 c2r), each plan execution timed alone,
+    on the fluid's own plans and buffers (`fluid.plans`: real -> spec forward, spec -> u_half inverse). Between
+    steps only scratch is touched: the FFT buffers and u_half, which every step rewrites before reading."""
+    plans, scale = fluid.plans, 1.0 / fluid.grid.n ** 2
+    samples = []
+    for _ in range(repeats):
+        total = 0.0
+        for _ in range(2):
+            for i in range(2):
+                t0 = time.perf_counter()
+                plans.forward(i)
+                total += time.perf_counter() - t0
+            np.multiply(fluid.uh, scale, out=plans.spec)     # a c2r input like the step's (the plan destroys it)
+            for i in range(2):
+                t0 = time.perf_counter()
+                plans.inverse("u_half", i)
+                total += time.perf_counter() - t0
+        samples.append(total)
+    return float(np.median(samples))
+
+
+def phase_times(model, dt, steps):
+    """Seconds per step of each phase of IBModel.step: the functions the step calls, called as it calls them on
+    the model's own arrays, each in a timed block of `steps` calls (nothing is wrapped or replaced: the step
+    itself is timed separately, unmodified). Interpolation counts twice (uⁿ at Xⁿ, u½ at X½); spreading goes
+    into a scratch grid array (the model's f½ must stay zero between steps); the fluid steps with the model's
+    (zero) force array. The model's state (fluid, AB history, positions, drivers) is restored afterwards."""
+    saved = model.state()
+    g, fl, h, kid, off = model.grid, model.fluid, model.grid.h, model.kid, model.grid.offsets
+    t_half = model.t + 0.5 * dt
+    f = g.real_array(2)
+
+    def block(call):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            call()
+        return (time.perf_counter() - t0) / steps
+
+    def interpolation():
+        delta.interpolate(fl.u[0], fl.u[1], model.X, model.U, kid, h, off)
+        delta.interpolate(fl.u_half[0], fl.u_half[1], model.X_half, model.U, kid, h, off)
+
+    def drivers():
+        for d in model.drivers:
+            d(model, t_half, dt)
+
     try:
-        yield acc
+        out = {"interpolation": block(interpolation),
+               "spreading": block(lambda: delta.spread(model.X_half, model.F, f[0], f[1], h, kid, off)),
+               "forces": block(lambda: model.compute_forces(model.X_half, t_half)),
+               "FHN + muscles": block(drivers),
+               "fluid": block(lambda: fl.step(dt, model.f))}
     finally:
-        for k, fn in saved.items():
-            setattr(delta, k, fn)
-        for obj, attr in ((fl, "step"), (model, "compute_forces"), (model, "drivers")):
-            obj.__dict__.pop(attr, None)
+        model.load_state(saved)
+    return out
 
 
 PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
@@ -117,20 +147,15 @@ def racetrack_rows(n, threads, schemes, repeats):
     for _ in range(repeats):           # step blocks and FFT probes alternate: their ratio is paired
         for k, (scene, sim) in enumerate(cases):
             samples[k].append(time_steps(scene.model, sim.dt, steps, 1))
-            ffts[k].append(scene.model.fluid.fft_time_probe(repeats=max(10, steps // 4)))
+            ffts[k].append(fft_time(scene.model.fluid, repeats=max(10, steps // 4)))
     rows = []
     for k, (scene, sim) in enumerate(cases):
         m, dt = scene.model, sim.dt
         t_step = float(np.median(samples[k]))
         t_fft = float(np.median(ffts[k]))
         step_fft = float(np.median(np.array(samples[k]) / np.array(ffts[k])))
-        acc = {}
-        with phase_timer(m, acc):
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                m.step(dt)
-            total = time.perf_counter() - t0
-        share = [100 * acc.get(p, 0.0) / total for p in PHASES]
+        phase = phase_times(m, dt, steps)
+        share = [100 * phase[p] / t_step for p in PHASES]
         per_beat = round(scene.period / dt)
         ratio = float(np.median(np.array(samples[0]) / np.array(samples[k])))
         rows.append((n, threads, schemes[k], m.structure.nb, 1e3 * t_step, 1e3 * t_fft, step_fft, *share,
@@ -154,7 +179,7 @@ def main(argv=None):
         membrane_table(args)
     hdr = ("N", "threads", "scheme", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES),
            "other %", "steps/beat", "s/beat", "dt set by", f"speed-up vs {args.schemes[0]} (paired median)")
-    print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases from an instrumented run)\n")
+    print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases timed alone, share of the step)\n")
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     for n in args.sizes:
@@ -172,7 +197,7 @@ def membrane_table(args):
         steps = max(20, int(4e6 / n**2))
         m.step(dt)  # compile
         t_step = time_steps(m, dt, steps, args.repeats)
-        t_fft = m.fluid.fft_time_probe(repeats=max(20, steps // 2))
+        t_fft = fft_time(m.fluid, repeats=max(20, steps // 2))
         t_fhn = time_cable(7000, 0.0256, 200, args.repeats)
         tracemalloc.start()
         for _ in range(10):
