@@ -1,4 +1,4 @@
-"""Checks for test-local-cluster.sh (run it, not this).
+"""Checks for tests/cluster/test-local-cluster.sh (run it, not this).
 
   jobs     every rule job of the cluster run went through sbatch, every SLURM job COMPLETED, and each job's SLURM
            request (CPUs, memory, time limit, partition) matches the rule's threads/resources
@@ -6,8 +6,15 @@
            (timing columns/variables and attributes excepted)
   fault    after scancel: Snakemake reported the CANCELLED job (and retried it), exited non-zero, and left no
            complete-looking output of the cancelled run
-  rerun    the rerun finished through SLURM, resumed the cancelled run from its checkpoint, and the runs it shares
-           with the local reference equal it
+  rerun    the rerun finished through SLURM, resumed the cancelled run from its checkpoint, the table has one
+           finite row per table row the study's config expands to, and the runs whose solver config the fault
+           study shares with the local reference equal it
+  fault-config SMOKE OUT T_END   write the fault study: the smoke study with the long run (FAULT_POINT) made
+           T_END long and checkpointing, and threads-2 convergence runs at n = 64
+
+The expected counts (table rows, unchanged runs) are derived from the configs with the workflow's own sweep
+expansion (analysis.grid.sweep_table / variant_table, as workflow/rules/common.smk uses them), so they follow
+config/smoke.yaml.
 """
 import argparse
 import glob
@@ -20,6 +27,13 @@ import sys
 import numpy as np
 import pandas as pd
 import xarray as xr
+import yaml
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+if REPO not in sys.path:
+    sys.path.insert(0, REPO)
+
+from analysis.grid import REPLICATE, fmt, run_config, sweep_table, variant_table  # noqa: E402
 
 # names of values that are measured time, not computed results: excluded from the comparison
 TIMING = re.compile(r"wall|seconds|_s$|_s_|per_s|startup|elapsed|runtime|cpu_time|time_s|cost", re.I)
@@ -38,6 +52,82 @@ def done():
     if FAILED:
         print(f"{len(FAILED)} check(s) failed")
         sys.exit(1)
+
+
+# ------------------------------------------------------------------------------------------ study configs
+SCHEMA = os.path.join(REPO, "workflow", "schemas", "config.schema.yaml")   # the older JSON-schema validation
+# the sweep point the fault check makes long and cancels (its base run; the override also reaches any variant run
+# at the same point)
+FAULT_POINT = {"D": 100.0, "Wo": 1.0, "stiffness": 1.0}
+
+
+def load_config(path):
+    """A study config as the workflow sees it: the YAML with every default filled in, the way
+    workflow/rules/common.smk does it (analysis.study.resolve_study; the JSON schema where that is absent)."""
+    cfg = yaml.safe_load(open(path))
+    try:
+        from analysis.study import resolve_study
+    except ImportError:
+        resolve_study = None
+    if resolve_study is not None:
+        cfg.update(resolve_study(cfg))
+    elif os.path.exists(SCHEMA):
+        from snakemake.utils import validate
+        validate(cfg, SCHEMA)
+    return cfg
+
+
+def fault_config(smoke, t_end):
+    """The fault study: the smoke study with the run at FAULT_POINT made `t_end` long and checkpointing every 3 s,
+    and the convergence runs at n = 64 given threads 2 (a threaded rule whose CPUs must reach sbatch)."""
+    cfg = dict(smoke)
+    cfg["overrides"] = list(smoke.get("overrides", [])) + [
+        {"match": dict(FAULT_POINT),
+         "set": {"time.t_end": float(t_end), "time.checkpoint_every": 3.0, "output.every": 50,
+                 "scene.beats.min": 1000}}]      # no periodic-state stop before t_end
+    cfg["convergence"] = {**smoke["convergence"], "threads": 2, "threads_from_n": 64}
+    return cfg
+
+
+def long_name():
+    return f"D~{fmt(FAULT_POINT['D'])}_Wo~{fmt(FAULT_POINT['Wo'])}_stiffness~{fmt(FAULT_POINT['stiffness'])}"
+
+
+def study_runs(config):
+    """{run file (relative to the work dir): (variant, D, Wo, stiffness)} of every sweep run the workflow makes
+    (workflow/rules/common.smk: RUNS from sweep_table, VARIANT_RUNS from variant_table)."""
+    out = {}
+    for r in sweep_table(config["sweeps"]).itertuples():
+        out[f"results/runs/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"] = ("base", r.D, r.Wo,
+                                                                                          r.stiffness)
+    for r in variant_table(config).itertuples():
+        out[f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"] = (
+            r.variant, r.D, r.Wo, r.stiffness)
+    return out
+
+
+def expected_table_rows(config):
+    """Rows of results/tables/mean_velocity.csv: one per run except the replicates, which analysis.reduce folds
+    into their base rows (columns replicate_*)."""
+    return sum(v[0] != REPLICATE for v in study_runs(config).values())
+
+
+def unchanged_runs(config, reference):
+    """Run files of `config` whose solver config equals the one `reference` gives the same file."""
+    ref = study_runs(reference)
+    same = set()
+    for path, (variant, D, Wo, s) in study_runs(config).items():
+        if path in ref and run_config(config, D, Wo, s, variant=variant) == run_config(reference, D, Wo, s,
+                                                                                       variant=variant):
+            same.add(path)
+    return same
+
+
+def cmd_fault_config(a):
+    cfg = fault_config(yaml.safe_load(open(a.smoke)), a.t_end)
+    with open(a.out, "w") as f:
+        yaml.safe_dump(cfg, f, sort_keys=False)
+    print(f"  fault study {a.out}: {long_name()} at t_end {a.t_end}")
 
 
 # ------------------------------------------------------------------------------------------ log parsing
@@ -291,6 +381,7 @@ def cmd_fault(a):
     text = open(a.log).read()
     cancelled = [c for c in a.cancelled if c]
     print(f"fault run: exit {a.rc}, cancelled SLURM jobs {cancelled}")
+    check(a.long == long_name(), f"the script's long run {a.long} is the fault study's FAULT_POINT ({long_name()})")
     check(len(cancelled) == 2, "the long run's SLURM job was cancelled mid-run on both attempts (retries: 1)")
     sc = scontrol_jobs(a.scontrol)
     for c in cancelled:
@@ -310,14 +401,14 @@ def cmd_fault(a):
                   + glob.glob(os.path.join(a.workdir, "results", "runs", f"{a.long}*")))
     print(f"  files of the cancelled run left: {left} (temp names/checkpoints, never the final name)")
     complete = []
-    for p in glob.glob(os.path.join(a.workdir, "results", "runs", "*.nc")):
+    for p in glob.glob(os.path.join(a.workdir, "results", "runs", "**", "*.nc"), recursive=True):
         try:
             with xr.open_dataset(p) as ds:
                 ds.load()
             complete.append(os.path.basename(p))
         except Exception as e:  # noqa: BLE001
             check(False, f"{p} has the final name but does not open: {e}")
-    print(f"  other run files with their final name (all open as complete NetCDF): {len(complete)}")
+    print(f"  other run files with their final name, variants included (all open as complete NetCDF): {len(complete)}")
     check(not os.path.exists(os.path.join(a.workdir, "results", "tables", "mean_velocity.csv")),
           "the reduce step did not run on an incomplete sweep")
     done()
@@ -342,8 +433,12 @@ def cmd_rerun(a):
     check(os.path.exists(out), "the long run's NetCDF exists now")
     check(not glob.glob(os.path.join(a.workdir, "results", "runs", f"{a.long}.nc.ckpt*")), "its checkpoint was removed")
     check(os.path.exists(os.path.join(a.workdir, "results", "tables", "mean_velocity.csv")), "the table exists")
+    cfg, ref_cfg = load_config(a.config), load_config(a.reference_config)
+    rows = expected_table_rows(cfg)
     df = pd.read_csv(os.path.join(a.workdir, "results", "tables", "mean_velocity.csv"))
-    check(len(df) == 7 and np.all(np.isfinite(df["mean_u_star"])), f"the table has 7 finite rows ({len(df)})")
+    check(len(df) == rows and np.all(np.isfinite(df["mean_u_star"])),
+          f"the table has {rows} finite rows, one per non-replicate run of {os.path.basename(a.config)} ({len(df)} rows, "
+          f"{int(np.isfinite(df['mean_u_star']).sum())} finite)")
     # the threaded rule: convergence runs at n = 64 have threads 2 here (convergence.threads_from_n: 64)
     run_ids = set(re.findall(r"SLURM run ID: (\S+)", text + open(a.fault_log).read()))
     conv = {j: f for j, f in sc.items() if f.get("JobName") in run_ids
@@ -356,11 +451,12 @@ def cmd_rerun(a):
           + ("" if conv and all(f.get("NumCPUs") == "2" for f in conv.values()) else
              " -- default-resources cpus_per_task in the profile overrides threads: remove it"))
     if a.reference:
-        # the other six runs have the smoke settings: they equal the local reference
-        others = {os.path.relpath(p, a.workdir) for p in glob.glob(os.path.join(a.workdir, "results", "runs", "*.nc"))
-                  if a.long not in p}
-        n = compare_trees(a.reference, a.workdir, only=others)
-        check(n == 6, f"{n} unchanged runs compared with the local reference")
+        # the runs the fault study did not change (every run but those at the long point) equal the local reference
+        same = unchanged_runs(cfg, ref_cfg)
+        check(bool(same) and not any(a.long in p for p in same),
+              f"{len(same)} of {len(study_runs(cfg))} runs are unchanged by the fault study (all but {a.long})")
+        n = compare_trees(a.reference, a.workdir, only=same)
+        check(n == len(same), f"{n} unchanged runs compared with the local reference (expected {len(same)})")
     done()
 
 
@@ -391,9 +487,16 @@ def main():
     r.add_argument("--scontrol", required=True)
     r.add_argument("--reference", default="")
     r.add_argument("--fault-log", required=True)
+    r.add_argument("--config", required=True, help="the fault study's config (the table's expected rows)")
+    r.add_argument("--reference-config", required=True, help="the reference run's config (unchanged runs)")
+    fc = sub.add_parser("fault-config")
+    fc.add_argument("smoke")
+    fc.add_argument("out")
+    fc.add_argument("t_end", type=float)
     a = ap.parse_args()
     print(f"== check {a.cmd}")
-    {"jobs": cmd_jobs, "compare": cmd_compare, "fault": cmd_fault, "rerun": cmd_rerun}[a.cmd](a)
+    {"jobs": cmd_jobs, "compare": cmd_compare, "fault": cmd_fault, "rerun": cmd_rerun,
+     "fault-config": cmd_fault_config}[a.cmd](a)
 
 
 if __name__ == "__main__":

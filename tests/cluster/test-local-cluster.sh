@@ -3,10 +3,12 @@
 # machine), check it against a local `--cores 2` run, then kill one sweep job with scancel and check the failure
 # report and the rerun.  Every daemon it starts is stopped by pid on exit, also on failure.
 #
-#   workflow/profiles/slurm/test-local-cluster.sh            # from the repository root, as root (apt-get installs
-#                                                            # slurm-wlm + munge if they are missing)
-#   workflow/profiles/slurm/test-local-cluster.sh CMD ARGS   # only start the cluster, run CMD against it (SLURM_CONF
-#                                                            # exported), stop it; exit status of CMD
+#   tests/cluster/test-local-cluster.sh            # from the repository root, as root (apt-get installs slurm-wlm +
+#                                                  # munge if they are missing)
+#   tests/cluster/test-local-cluster.sh CMD ARGS   # only start the cluster, run CMD against it (SLURM_CONF exported),
+#                                                  # stop it; exit status of CMD
+# The profile under test is workflow/profiles/slurm (profile.yaml); this directory holds only the test tooling
+# (this script, check_local_cluster.py, slurm.conf.in).
 # Environment:
 #   HEARTPUMP_CLUSTER_WORK=DIR   work directory (default: a new /tmp/heartpump-cluster.XXXXXX)
 #   HEARTPUMP_CLUSTER_KEEP=1     keep the work directory also when everything passed (it is kept on failure)
@@ -18,7 +20,7 @@
 set -uo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-REPO="$(cd "$HERE/../../.." && pwd)"
+REPO="$(cd "$HERE/../.." && pwd)"
 if [[ $# -gt 0 ]]; then STEPS="up"; else STEPS="${HEARTPUMP_CLUSTER_STEPS:-local cluster compare fault}"; fi
 FAULT_T_END="${HEARTPUMP_CLUSTER_FAULT_T_END:-20}"
 PARTITION=standard        # what workflow/profiles/slurm/profile.yaml asks for (default-resources.slurm_partition)
@@ -213,18 +215,10 @@ if has_step compare; then
 fi
 
 if has_step fault; then
-    # the smoke study with one sweep run (D 100, Wo 1, stiffness 1) made longer and checkpointing every 3 s, and
-    # the convergence runs at n = 64 given threads 2 (a threaded rule whose CPUs must reach sbatch)
-    "$PY" - "$REPO/config/smoke.yaml" "$W/fault.yaml" "$FAULT_T_END" <<'EOF'
-import sys, yaml
-cfg = yaml.safe_load(open(sys.argv[1]))
-cfg["overrides"] = cfg.get("overrides", []) + [
-    {"match": {"D": 100.0, "Wo": 1.0, "stiffness": 1.0},
-     "set": {"time.t_end": float(sys.argv[3]), "time.checkpoint_every": 3.0, "output.every": 50,
-             "scene.beats.min": 1000}}]      # no periodic-state stop before t_end
-cfg["convergence"].update({"threads": 2, "threads_from_n": 64})
-yaml.safe_dump(cfg, open(sys.argv[2], "w"), sort_keys=False)
-EOF
+    # the smoke study with one sweep run (D 100, Wo 1, stiffness 1: check_local_cluster.FAULT_POINT) made longer and
+    # checkpointing every 3 s, and the convergence runs at n = 64 given threads 2 (a threaded rule whose CPUs must
+    # reach sbatch)
+    "${CHECK[@]}" fault-config "$REPO/config/smoke.yaml" "$W/fault.yaml" "$FAULT_T_END" || die "could not write $W/fault.yaml"
     FW="$W/fault"
     LONG="D~100.0_Wo~1.0_stiffness~1.0"
     FAULT=(--configfile "$W/fault.yaml" --replace-workflow-config results/tables/mean_velocity.csv
@@ -243,10 +237,10 @@ EOF
             [[ " ${cancelled[*]-} " != *" $jid "* ]] || continue
             out="$(scontrol show job -o "$jid" 2>/dev/null | grep -o 'StdOut=[^ ]*' | cut -d= -f2)"
             [[ -f "$out" ]] || continue
-            grep -q "$LONG" "$out" 2>/dev/null || continue
+            grep -q "results/runs/$LONG.nc" "$out" 2>/dev/null || continue   # the base run, not a variant's
             grep -q "checkpoint at step" "$FW/results/logs/simulate/$LONG.log" 2>/dev/null || continue
             # only a checkpoint written by this attempt counts
-            [[ -n "$(find "$FW/results/runs" -name "$LONG.nc.ckpt.npz" -newer "$out" 2>/dev/null)" ]] || continue
+            [[ -n "$(find "$FW/results/runs" -maxdepth 1 -name "$LONG.nc.ckpt.npz" -newer "$out" 2>/dev/null)" ]] || continue
             scancel "$jid" && cancelled+=("$jid") && log "scancel $jid (attempt ${#cancelled[@]}: $(grep -c 'checkpoint at step' "$FW/results/logs/simulate/$LONG.log") checkpoint(s) in the run log)"
         done
     done
@@ -262,7 +256,8 @@ EOF
     log "rerun exited $rrc after $(( $(date +%s) - t )) s"
     scontrol show job -o >"$W/rerun.scontrol.txt" 2>&1
     "${CHECK[@]}" rerun --workdir "$FW" --log "$W/rerun.log" --fault-log "$W/fault.log" --rc "$rrc" --long "$LONG" \
-        --scontrol "$W/rerun.scontrol.txt" --reference "$W/local" || STATUS=1
+        --scontrol "$W/rerun.scontrol.txt" --reference "$W/local" --config "$W/fault.yaml" \
+        --reference-config "$REPO/config/smoke.yaml" || STATUS=1
 fi
 
 [[ $STATUS -eq 0 ]] && log "ALL CHECKS PASSED" || log "SOME CHECKS FAILED"
