@@ -10,6 +10,26 @@ from numba import njit
 
 PLAIN, KEEP, AB2, AB3 = 0, 1, 2, 3
 
+# fastmath without nnan and ninf: the guard's max |u| must see NaN and Inf (fastmath=True lets LLVM assume
+# neither exists, and a max reduction then drops them: one NaN in u gave a row maximum of 0)
+FINITE_SAFE_FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+
+@njit(cache=True, fastmath=FINITE_SAFE_FASTMATH, nogil=True)
+def abs_max_row(a, b):
+    """max(|a|, |b|) over one row; Inf when the row holds an Inf, else NaN when it holds a NaN. A separate
+    (never inlined) function: its flags stay its own inside the fastmath kernels that call it. Python's max
+    skips a NaN whatever the flags (max(0.0, nan) is 0.0), so the row's |x| are also summed and the sum times
+    0 (NaN when a NaN entered it; not foldable without nnan/ninf) is added to the maximum."""
+    m = 0.0
+    s = 0.0
+    for i in range(a.shape[0]):
+        x = abs(a[i])
+        y = abs(b[i])
+        m = max(m, x, y)
+        s += x + y
+    return m if m > 1.7976931348623157e308 else m + s * 0.0     # Inf stays Inf, a NaN anywhere gives NaN
+
 
 @njit(cache=True, fastmath=True, inline="always")
 def _finish_row(rxj, ryj, fxj, fyj, inv_rho, has_force, k1x, k1y, k2x, k2y, mode, consume):
@@ -63,7 +83,8 @@ def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
 
 @njit(cache=True, fastmath=True, nogil=True)
 def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, mode, consume, j0, j1):
-    """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j."""
+    """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j (NaN if the
+    row is not finite, abs_max_row)."""
     n = u.shape[0]
     c = 0.5 / (2.0 * h)
     for j in range(j0, j1):
@@ -75,10 +96,7 @@ def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, m
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
         _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
         _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
-        m = 0.0
-        for i in range(n):
-            m = max(m, abs(u0[i]), abs(v0[i]))
-        rowmax[j] = m
+        rowmax[j] = abs_max_row(u0, v0)
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -126,10 +144,7 @@ def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k
             rxj[i] = -nx
             ryj[i] = -ny
         _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
-        m = 0.0
-        for i in range(n):
-            m = max(m, abs(u0[i]), abs(v0[i]))
-        rowmax[j] = m
+        rowmax[j] = abs_max_row(u0, v0)
 
 
 @njit(cache=True, fastmath=True, nogil=True)

@@ -77,15 +77,18 @@ class Cable:
         self.stim_mask = ((self.s >= a * self.length) & (self.s <= b * self.length)).astype(float)
         if self.stim_mask.sum() == 0:
             self.stim_mask[int(min(self.n - 1, 0.5 * (a + b) * self.n))] = 1.0
-        self.set_dt(dt)
         self.t = 0.0
         self.steps = 0
+        self.set_dt(dt)
 
     def set_dt(self, dt):
-        """(Re)factorise the implicit diffusion matrix for step dt (FHN time units)."""
+        """(Re)factorise the implicit diffusion matrix for step dt (FHN time units). The clock goes on from
+        the current time: t = t_base + (steps − steps_base)·dt with the base set here (exact multiples of dt
+        within a segment of constant dt, no drift; a run that sets dt once before stepping has t = steps·dt)."""
         self.dt = float(dt)
         self.r = self.p.D * self.dt / self.dx**2
         self._cp, self._inv = factorise(self.n, self.r)
+        self.t_base, self.steps_base = self.t, self.steps
 
     def stimulus_on(self, t):
         return (t % self.beat) < self.p.stimulus_duration
@@ -97,7 +100,7 @@ class Cable:
         fhn_step(self.v, self.w, self.stim_mask, amp, self.dt, self.p.v_a, self.p.epsilon, self.p.gamma,
                  self.r, self._cp, self._inv, self._work)
         self.steps += 1
-        self.t = self.steps * self.dt
+        self.t = self.t_base + (self.steps - self.steps_base) * self.dt
 
     def front(self, threshold=0.3):
         """(leftmost, rightmost) position where v crosses `threshold` (linear interpolation between cells),
@@ -112,13 +115,18 @@ class Cable:
         return left, right
 
     def state(self):
-        return {"v": self.v.copy(), "w": self.w.copy(), "t": self.t, "steps": self.steps}
+        return {"v": self.v.copy(), "w": self.w.copy(), "t": self.t, "steps": self.steps,
+                "t_base": self.t_base, "steps_base": self.steps_base}
 
     def load_state(self, s):
+        """Restore v, w and the clock (time, steps and the base of the current dt segment; a state without a
+        base, from before the base was kept, starts a segment at its time)."""
         self.v[...] = s["v"]
         self.w[...] = s["w"]
         self.steps = int(s["steps"])
-        self.t = self.steps * self.dt
+        self.t = float(s["t"])
+        self.t_base = float(s.get("t_base", self.t))
+        self.steps_base = int(s.get("steps_base", self.steps))
 
 
 def peak_potential(p):
@@ -220,6 +228,11 @@ class MuscleDriver:
         self._v += c.v[self._j1] * self._a
         self._v *= self.inside
         return self._v
+
+    def finite(self):
+        """The cable potential is finite (the model's guard; the stiffness transfer skips NaN: NaN > 0 is
+        false, so a NaN cable would otherwise just switch the muscles off)."""
+        return bool(np.all(np.isfinite(self.cable.v)))
 
     def __call__(self, model, t, dt):
         self.cable.step()

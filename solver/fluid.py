@@ -11,6 +11,10 @@ from .advection import AB2, AB3, KEEP, PLAIN, advection_rhs, advection_rhs_mac, 
 from .grid import FFTPlans
 
 SCHEMES = {"midpoint": 0, "ab2": 2, "ab3": 3}   # time scheme -> Adams-Bashforth order of N (0: none)
+# k = 0 (box-mean) Fourier mode: `free` lets it evolve with the net force, dū/dt = ΣF/(ρ L²) (+ the mean of N,
+# zero for a discretely divergence-free field); `zero` removes the k = 0 mode of the right-hand side (the net
+# spread force) every step, so the box-mean velocity keeps its initial value
+MEAN_MODES = ("free", "zero")
 
 
 @njit(cache=True, fastmath=True, nogil=True)
@@ -80,7 +84,7 @@ class Fluid:
     With grid.threads = T > 1 the grid kernels run on T row blocks (a pool of T − 1 worker threads; the
     kernels release the GIL) and the FFTs are batched plans on T FFTW threads."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3", mean_mode="free"):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
@@ -110,6 +114,22 @@ class Fluid:
         self.max_u = 0.0
         self.inv_d2 = projection_table(grid)
         self._tables_dt = None
+        self.mean_mode = mean_mode
+
+    @property
+    def mean_mode(self):
+        return self._mean_mode
+
+    @mean_mode.setter
+    def mean_mode(self, mode):
+        if mode not in MEAN_MODES:
+            raise ValueError(f"unknown fluid mean mode {mode!r}; choose one of {', '.join(MEAN_MODES)}")
+        self._mean_mode, self._zero_mean = mode, mode == "zero"
+
+    @property
+    def box_mean_velocity(self):
+        """The k = 0 Fourier mode of uⁿ: the box average of each component (2-vector), read from û (O(1))."""
+        return self.uh[:, 0, 0].real * self._scale
 
     def _tables(self, dt):
         if self._tables_dt != dt:
@@ -135,6 +155,8 @@ class Fluid:
         self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
                    k1, k2, mode, consume)
         self.plans.forward_all()
+        if self._zero_mean:      # mean_mode zero: no net force on the box (the k = 0 mode of r̂)
+            self._c[:, 0, 0] = 0.0
         return self._rowmax.max()
 
     def _rows(self, kernel, *args):

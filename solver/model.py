@@ -12,9 +12,9 @@ from .timestep import check_state
 class FluidModel:
     """Navier-Stokes alone: no structure, no spreading, no force array."""
 
-    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3"):
+    def __init__(self, grid, rho, mu, store_pressure=False, scheme="ab3", mean_mode="free"):
         self.grid = grid
-        self.fluid = Fluid(grid, rho, mu, store_pressure, scheme)
+        self.fluid = Fluid(grid, rho, mu, store_pressure, scheme, mean_mode)
         self.t, self.steps, self.dt = 0.0, 0, 0.0
 
     def step(self, dt):
@@ -26,8 +26,15 @@ class FluidModel:
     def max_u(self):
         return self.fluid.max_u
 
+    @property
+    def box_mean_velocity(self):
+        """Box average of uⁿ (2-vector): the k = 0 Fourier mode, O(1) (fluid.mean_mode)."""
+        return self.fluid.box_mean_velocity
+
     def finite(self):
-        return bool(np.isfinite(self.fluid.max_u))
+        """max |u| of the last step finite (it is NaN when u holds a NaN or an Inf) and the k = 0 mode of û
+        finite (every entry of uⁿ⁺¹ enters it)."""
+        return bool(np.isfinite(self.fluid.max_u) and np.all(np.isfinite(self.fluid.uh[:, 0, 0])))
 
     def guard(self, dt, binding, u_runaway=None):
         """Raise timestep.BlowUp on NaN/Inf, CFL > 1 or runaway |u|; return the step's CFL number."""
@@ -59,8 +66,8 @@ class IBModel(FluidModel):
     before the forces each step."""
 
     def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False,
-                 scheme="ab3"):
-        super().__init__(grid, rho, mu, store_pressure, scheme)
+                 scheme="ab3", mean_mode="free"):
+        super().__init__(grid, rho, mu, store_pressure, scheme, mean_mode)
         self.structure, self.forces, self.drivers = structure, list(forces), list(drivers)
         self.kid = delta.kernel_id(kernel)
         nb = structure.nb
@@ -99,8 +106,16 @@ class IBModel(FluidModel):
             if hasattr(d, "set_dt"):
                 d.set_dt(dt)
 
+    @property
+    def net_force(self):
+        """ΣF over the Lagrangian points of the last step's forces (2-vector): the k = 0 mode of the spread
+        force times the cell area, Σ_x f h² (the delta kernels sum to one). With fluid.mean_mode free the box
+        mean velocity grows by ΣF Δt/(ρ L²) per step; with zero it is removed from the fluid."""
+        return self.F.sum(axis=0)
+
     def finite(self):
-        return bool(np.isfinite(self.fluid.max_u) and np.all(np.isfinite(self.X)))
+        return bool(super().finite() and np.all(np.isfinite(self.X)) and
+                    all(d.finite() for d in self.drivers if hasattr(d, "finite")))
 
     def dt_limits(self):
         return structural_dt(self)

@@ -130,12 +130,41 @@ class Simulation:
 
 
 class Checkpoint:
-    """Model + simulation state in one .npz, written atomically next to the output. `tag` identifies the run
-    (config and state format): a checkpoint with another tag (or none: an older format) is not resumed."""
-    FORMAT = 2
+    """Model + simulation state in one .npz, written atomically next to the output. `tag` identifies the run:
+    a dict of fields (run.prepare: the config hash, dt and the solver version), or a string; the state format
+    is always part of it. A checkpoint with another tag (or none: an older format) is not resumed, and the
+    warning names the fields that differ."""
+    FORMAT = 3
+    FIELD_NAMES = {"format": "state format", "config": "config (hash of the resolved config)",
+                   "dt": "time step dt", "solver": "solver version", "run": "run tag"}
 
     def __init__(self, path, tag=""):
-        self.path, self.tag = path, f"format {self.FORMAT}; {tag}"
+        fields = dict(tag) if isinstance(tag, dict) else ({"run": tag} if tag else {})
+        self.path = path
+        self.fields = {"format": str(self.FORMAT), **{k: str(v) for k, v in fields.items()}}
+        self.tag = "; ".join(f"{k} {v}" for k, v in self.fields.items())
+        self.mismatch = None             # why the last load() refused the checkpoint
+
+    @staticmethod
+    def parse(tag):
+        """Tag string -> {field: value} (an unparsable part is kept whole under its own text)."""
+        out = {}
+        for part in filter(None, str(tag).split("; ")):
+            k, _, v = part.partition(" ")
+            out[k] = v
+        return out
+
+    def differences(self, stored):
+        """Text naming what differs between a stored tag and this run's."""
+        if not stored:
+            return "it has no tag (an older state format)"
+        old = self.parse(stored)
+        diffs = [f"{self.FIELD_NAMES.get(k, k)}: checkpoint {old.get(k, '(none)')!r}, this run {v!r}"
+                 for k, v in self.fields.items() if old.get(k) != v]
+        extra = sorted(set(old) - set(self.fields))
+        if extra:
+            diffs.append("fields this run does not have: " + ", ".join(extra))
+        return "different " + "; ".join(diffs)
 
     def save(self, sim):
         state = {**sim.model.state(), **sim.state(), "checkpoint_tag": np.array(self.tag)}
@@ -148,13 +177,17 @@ class Checkpoint:
         return os.path.exists(self.path)
 
     def load(self, sim):
-        """Resume from the checkpoint; False (state untouched) if it belongs to another config or format."""
+        """Resume from the checkpoint; False (state untouched, `mismatch` says why) if its tag differs: another
+        config, dt, solver version or state format."""
         with np.load(self.path, allow_pickle=False) as z:
             s = {k: z[k] for k in z.files}
-        if str(s.get("checkpoint_tag", "")) != self.tag:
-            log.warning("checkpoint %s was written by another config or solver version: starting from t = 0",
-                        self.path)
+        stored = str(s.get("checkpoint_tag", ""))
+        if stored != self.tag:
+            self.mismatch = self.differences(stored)
+            log.warning("checkpoint %s not resumed, it was written by another run (%s): starting from t = 0",
+                        self.path, self.mismatch)
             return False
+        self.mismatch = None
         sim.model.load_state(s)
         sim.load_state(s)
         log.info("resumed from %s at step %d (t = %.5g)", self.path, sim.model.steps, sim.model.t)

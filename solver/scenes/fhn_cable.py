@@ -3,10 +3,11 @@ import math
 
 import numpy as np
 
-from ..config import Spec
+from ..schema import Spec
 from ..fhn import Cable, FHNParams, auto_dx
 from ..simulation import Recorder
 from ..timestep import BlowUp
+from .scene import Scene
 
 
 def fhn_schema():
@@ -70,14 +71,17 @@ class CableModel:
     def __init__(self, cable):
         self.cable = cable
         self.t, self.steps = 0.0, 0
+        self._dt, self._t0, self._s0 = None, 0.0, 0     # clock: t = t0 + (steps − s0)·dt per segment of dt
 
     def set_dt(self, dt):
         self.cable.set_dt(dt * self.cable.beat)
 
     def step(self, dt):
+        if dt != self._dt:
+            self._dt, self._t0, self._s0 = dt, self.t, self.steps
         self.cable.step()
         self.steps += 1
-        self.t = self.steps * dt
+        self.t = self._t0 + (self.steps - self._s0) * dt
 
     def dt_limits(self):
         return {"accuracy_fhn": 0.025 / self.cable.beat}   # dt_f = 0.025 FHN units (front error < 1 %)
@@ -89,15 +93,18 @@ class CableModel:
         return 0.0
 
     def state(self):
-        return {"t": self.t, "steps": self.steps, **{"cable_" + k: v for k, v in self.cable.state().items()}}
+        return {"t": self.t, "steps": self.steps, "clock": np.array([np.nan if self._dt is None else self._dt,
+                                                                     self._t0, self._s0]),
+                **{"cable_" + k: v for k, v in self.cable.state().items()}}
 
     def load_state(self, s):
         self.t, self.steps = float(s["t"]), int(s["steps"])
+        dt, self._t0, s0 = (float(x) for x in s["clock"])
+        self._dt, self._s0 = (None if np.isnan(dt) else dt), int(s0)
         self.cable.load_state({k[6:]: v for k, v in s.items() if k.startswith("cable_")})
 
 
 def build(cfg):
-    from . import Scene
     sc, f = cfg["scene"], cfg["scene"]["fhn"]
     cable = make_cable(sc["D"], f, 0.025)
     model = CableModel(cable)
