@@ -9,7 +9,10 @@ import xarray as xr
 
 from . import __version__
 
-TIME_ATTRS = {"units": "1", "long_name": "simulated time (beats for the racetrack)", "standard_name": "time"}
+# Non-dimensional time (time units of the config; beats for the racetrack). No standard_name "time": CF requires
+# a time with that standard name to have units "<unit> since <epoch>", which a non-dimensional clock has not.
+TIME_ATTRS = {"units": "1", "long_name": "simulated time (non-dimensional time units; beats for the racetrack)",
+              "axis": "T"}
 
 
 def git_commit():

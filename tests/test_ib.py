@@ -77,8 +77,10 @@ def test_run_writes_complete_netcdf(run_cli):
     ds = xr.open_dataset(out)
     for v in ds.variables.values():
         assert "units" in v.attrs and "long_name" in v.attrs, v.name
-    for name in ("velocity_x", "velocity_y", "pressure", "vorticity"):
-        assert ds[name].dims == ("field_time", "y", "x"), name
+    dims = {"velocity_x": ("y", "x_face"), "velocity_y": ("y_face", "x"), "pressure": ("y", "x"),
+            "vorticity": ("y_face", "x_face")}          # where each lives on the (default) MAC grid
+    for name, d in dims.items():
+        assert ds[name].dims == ("field_time",) + d, name
     assert ds.X.dims == ("marker_time", "point")
     assert set(ds.group.values) == {"membrane"}
     for key in ("config", "solver_version", "git_commit", "wall_time_s", "steps", "seconds_per_step"):

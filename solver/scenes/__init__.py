@@ -3,22 +3,11 @@ build(cfg) -> Scene. A scene builds only the parts it declares."""
 import numpy as np
 
 from . import ellipse, fhn_cable, racetrack, taylor_green
-from ..config import ConfigError
+from ..schema import ConfigError
 from ..simulation import Recorder
+from .scene import Scene  # noqa: F401 (re-exported)
 
 SCENES = {"taylor_green": taylor_green, "ellipse": ellipse, "fhn_cable": fhn_cable, "racetrack": racetrack}
-
-
-class Scene:
-    """What a run needs: the model, its recorders and their extra coordinates, stop rules, derived attributes."""
-
-    def __init__(self, model, title, recorders=(), coords=None, stop_rules=(), u_scale=None, period=None,
-                 finish=None, static=None):
-        self.model, self.title = model, title
-        self.recorders, self.coords = list(recorders), dict(coords or {})
-        self.stop_rules, self.u_scale, self.period = list(stop_rules), u_scale, period
-        self.finish = finish or (lambda sim: {})
-        self.static = static or {}
 
 
 # output.fields entry -> (NetCDF variable name, units, long_name). The short config names are not used in the
@@ -29,9 +18,31 @@ FIELD_GET = {"u": lambda fl: fl.u[0], "v": lambda fl: fl.u[1], "p": lambda fl: f
              "omega": lambda fl: fl.vorticity()}
 
 
+def field_dims(grid, field):
+    """(y dimension, x dimension) of a stored field: where it lives on the grid. Collocated: all at the nodes
+    (y, x). Staggered (MAC, grid.offsets): u on the x-faces ((i+½)h, jh) -> (y, x_face); v on the y-faces
+    (ih, (j+½)h) -> (y_face, x); p at the nodes; ω = ∂v/∂x − ∂u/∂y at the cell corners -> (y_face, x_face)."""
+    if not grid.staggered:
+        return ("y", "x")
+    return {"u": ("y", "x_face"), "v": ("y_face", "x"), "p": ("y", "x"), "omega": ("y_face", "x_face")}[field]
+
+
+def grid_coords(grid, dims):
+    """NetCDF coordinates of the grid dimensions in `dims` (nodes x_i = i·h; faces x_i + h/2)."""
+    what = {"x": ("x", 0.0, "x coordinate of grid nodes"), "y": ("y", 0.0, "y coordinate of grid nodes"),
+            "x_face": ("x", 0.5, "x coordinate of the x-faces, x + h/2 (MAC grid: x velocity, vorticity)"),
+            "y_face": ("y", 0.5, "y coordinate of the y-faces, y + h/2 (MAC grid: y velocity, vorticity)")}
+    out = {}
+    for d in dims:
+        axis, off, long_name = what[d]
+        out[d] = (grid.x + off * grid.h, {"units": "L", "long_name": long_name, "axis": axis.upper()})
+    return out
+
+
 def add_output_recorders(scene, cfg):
     """Field and marker recorders requested by `output` (only for models with a fluid / a structure), then
-    check_output_names: a clash is refused here, before the first step."""
+    check_output_names: a clash is refused here, before the first step. Each field is stored on the points
+    where it lives (field_dims)."""
     out, m = cfg["output"], scene.model
     fields = list(out["fields"])
     if fields and hasattr(m, "fluid"):
@@ -41,10 +52,10 @@ def add_output_recorders(scene, cfg):
             return {FIELD_META[f][0]: FIELD_GET[f](model.fluid) for f in fields}
         if "p" in fields:
             m.fluid.store_pressure = True
-        meta = {FIELD_META[f][0]: (("y", "x"), FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
+        dims = {f: field_dims(g, f) for f in fields}
+        meta = {FIELD_META[f][0]: (dims[f], FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
         scene.recorders.append(Recorder("field_time", out["fields_every"], sample, meta))
-        scene.coords["x"] = (g.x, {"units": "L", "long_name": "x coordinate of grid nodes"})
-        scene.coords["y"] = (g.x.copy(), {"units": "L", "long_name": "y coordinate of grid nodes"})
+        scene.coords.update(grid_coords(g, sorted({d for dd in dims.values() for d in dd})))
     if out["markers"] and hasattr(m, "structure"):
         st = m.structure
         meta = {"X": (("point",), "L", "Lagrangian x position"), "Y": (("point",), "L", "Lagrangian y position")}
