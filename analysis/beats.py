@@ -126,6 +126,19 @@ def resolution(a, cfg):
             "stokes_layer_cells": math.sqrt(2 * nu / (2 * math.pi * sc["frequency"])) / h}
 
 
+def frame(ds, sc, period, first, n):
+    """The box frame: the box-mean velocity in U* units (its mean over the averaging window along the tube's
+    top section, i.e. −x, and its largest magnitude over the run) and the largest net Lagrangian force."""
+    if "box_mean_velocity" not in ds:
+        return {}
+    t = ds.time.values
+    sel, _ = window(t, first, n, period)
+    ub = ds.box_mean_velocity.values / (sc["diameter"] * sc["frequency"])
+    return {"box_mean_u_star": float(-ub[sel, 0].mean()) if sel.any() else math.nan,
+            "box_mean_u_star_max": float(np.hypot(ub[:, 0], ub[:, 1]).max()),
+            "net_force_max": float(np.hypot(*ds.net_force.values.T).max())}
+
+
 def summary(ds):
     """Every derived per-run number of a racetrack run (an open xarray Dataset), as a flat dict."""
     a = ds.attrs
@@ -141,6 +154,7 @@ def summary(ds):
     out["max_occlusion"] = float(occ.max()) if occ.size else 0.0
     out["area_drift"] = float(ds.area_change.values[-1]) if ds.area_change.size else 0.0
     out.update(resolution(a, cfg))
+    out.update(frame(ds, sc, period, out["mean_first_beat"], out["beats_used"]))
     change, repeats = fhn_repeats(ds.v_cable.values, ds.w_cable.values, sc["beats"]["fhn_tol"])
     impulse = ds.muscle_impulse.values
     out.update({"fhn_state_change": change, "fhn_periodic": repeats,

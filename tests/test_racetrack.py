@@ -10,6 +10,7 @@ import pytest
 import xarray as xr
 import yaml
 
+from analysis.beats import summary
 from conftest import ROOT
 from solver.config import resolve
 from solver.scenes.racetrack import build_structure, mu_from_womersley
@@ -89,6 +90,8 @@ def test_short_coarse_run(run_cli):
     assert np.isclose(s["cells_across_tube"], 0.1 / h)
     assert np.isclose(s["grid_reynolds_max"], ds.cfl.values.max() * h**2 / (ds.attrs["dt"] * nu), rtol=0.05)
     assert np.isclose(s["stokes_layer_cells"], np.sqrt(nu / np.pi) / h)      # √(2ν/ω), ω = 2π
+    assert ds.box_mean_velocity.dims == ("time", "component") and ds.net_force.dims == ("time", "component")
+    assert np.isfinite(s["box_mean_u_star"]) and s["net_force_max"] > 0
 
 
 def _cfg_file(tmp_path, raw):
@@ -194,8 +197,8 @@ def test_velocity_fields_and_fhn_potential_both_stored(run_cli):
     p, out = run_cli(raw)
     assert p.returncode == 0, p.stderr
     ds = xr.open_dataset(out)
-    for name in ("velocity_x", "velocity_y"):
-        assert ds[name].dims == ("field_time", "y", "x") and ds[name].shape[1:] == (64, 64), name
+    for name, dims in (("velocity_x", ("field_time", "y", "x_face")), ("velocity_y", ("field_time", "y_face", "x"))):
+        assert ds[name].dims == dims and ds[name].shape[1:] == (64, 64), name
         assert np.all(np.isfinite(ds[name].values)) and ds[name].attrs["units"] == "L T-1"
     assert ds.v.dims == ("cable_time", "station") and "FHN" in ds.v.attrs["long_name"]
 
@@ -300,3 +303,22 @@ def test_muscle_region_perturbation_and_stiffness_exponent():
     k1 = build(muscle={"k_m": 1000.0, "stiffness_exponent": 1.0}, stiffness=2.0)[0].model.drivers[0].k_m
     k0 = build(muscle={"k_m": 1000.0, "stiffness_exponent": 0.0}, stiffness=2.0)[0].model.drivers[0].k_m
     assert k1 == pytest.approx(2 * k0)
+
+
+def test_box_mean_velocity_follows_the_net_force_and_the_mean_mode():
+    """The box frame, recorded: with fluid.mean_mode free the box-mean velocity is the time integral of the net
+    Lagrangian force over ρL² (the targets' reaction: every other force sums to zero); with zero it stays 0."""
+    from solver.run import dataset, prepare
+    out = {}
+    for mode in ("free", "zero"):
+        cfg = resolve({**BASE, "fluid": {"mean_mode": mode}, "time": {"t_end": 0.05}, "output": {"every": 1}})
+        scene, sim = prepare(cfg)
+        sim.run()
+        out[mode] = dataset(scene, sim, cfg)
+    free, zero = out["free"], out["zero"]
+    dt = float(free.attrs["dt"])
+    F = free.net_force.values[1:]                       # the force of step k, recorded after it
+    integral = np.cumsum(F, axis=0) * dt               # ρ = 1, L = 1
+    assert np.abs(F).max() > 1e-3                      # the targets react: a net force exists
+    assert np.allclose(free.box_mean_velocity.values[1:], integral, rtol=1e-6, atol=1e-12)
+    assert np.abs(zero.box_mean_velocity.values).max() < 1e-14

@@ -15,7 +15,11 @@ SERIES = {"u_mean": ((), "L T-1", "cross-section averaged along-tube velocity (t
           "occlusion": ((), "1", "1 - min diameter / d"),
           "area": ((), "L2", "area enclosed between the tube walls"),
           "area_change": ((), "1", "relative change of the enclosed tube area (leakage)"),
-          "cfl": ((), "1", "advective CFL number max|u| dt / h"), "dt": ((), "T", "time step")}
+          "cfl": ((), "1", "advective CFL number max|u| dt / h"), "dt": ((), "T", "time step"),
+          "box_mean_velocity": (("component",), "L T-1", "box average of the fluid velocity (the k = 0 mode; "
+                                "U* is measured in the box frame)"),
+          "net_force": (("component",), "M T-2", "net Lagrangian force on the fluid, sum over the points (per unit "
+                        "depth; the targets' reaction: every other force sums to zero)")}
 BEAT_START = {
     "v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
     "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
@@ -45,7 +49,8 @@ class Diagnostics:
         self.coords = {
             "station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
                                                                  "section from its pacemaker end"}),
-            "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"})}
+            "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"}),
+            "component": (np.array(["x", "y"]), {"units": "1", "long_name": "vector component"})}
         # written when the run ends: peak_stiffness is the driver's own array, updated in place
         self.static = {
             "muscle_peak_stiffness": (("station",), driver.peak_stiffness,
@@ -61,7 +66,8 @@ class Diagnostics:
         area = polygon_area(m.X[p.idx["outer"]]) - polygon_area(m.X[p.idx["inner"]])
         return {"u_mean": u_mean, "u_star": u_mean / (self.d * self.f), "flux": u_mean * self.d,
                 "diameter": diam, "occlusion": 1 - diam.min() / self.d, "area": area,
-                "area_change": area / self.area0 - 1, "cfl": m.max_u * m.dt / grid.h, "dt": m.dt}
+                "area_change": area / self.area0 - 1, "cfl": m.max_u * m.dt / grid.h, "dt": m.dt,
+                "box_mean_velocity": m.box_mean_velocity, "net_force": m.net_force}
 
     def beat_start(self, m):
         p = self.parts
