@@ -8,6 +8,18 @@ from solver.config import ConfigError, resolve
 from solver.run import prepare
 from solver.timestep import BlowUp
 
+RUBBER_BAND = {"type": "ellipse", "a": 0.2, "b": 0.4, "rest_length": 0.0, "spacing": 0.969}
+RUBBER_BAND_STIFFNESS_64 = 2.957      # scene stiffness at N = 64: per-link constant 195 at spacing 0.969 h
+
+
+def rubber_band(n, layout="staggered", mu=0.01, t_end=1.5, **scene):
+    """The classic rubber band (the membrane case of the stability study and of the dt-auto tests): a
+    0.2 × 0.4 ellipse of 2N zero-rest-length springs (spacing 0.969 h), per-link constant 195 at N = 64 and 98
+    at N = 128 (stiffness 2.957·(64/N)²), μ = 0.01, 1.5 time units."""
+    sc = {**RUBBER_BAND, "stiffness": RUBBER_BAND_STIFFNESS_64 * (64 / n) ** 2, **scene}
+    return {"scene": sc, "grid": {"n": n, "layout": layout}, "fluid": {"mu": mu}, "time": {"t_end": t_end},
+            "output": {"every": 50}}
+
 
 def attempt(raw, steps=None):
     """Run raw config in-process. Returns a dict: completed, reason, max CFL, drift, occlusion, dt, limits.

@@ -4,19 +4,12 @@ completes and sits between 0.5 and 0.8 of the largest stable dt on a matrix of m
 import numpy as np
 import pytest
 
-from analysis.stability import attempt
+from analysis.stability import attempt, rubber_band
 from solver.config import resolve
 from solver.dt_estimate import LinearisedIB, largest_eigenvalue
 from solver.run import prepare
 
-ELLIPSE = {"type": "ellipse", "a": 0.2, "b": 0.4, "rest_length": 0.0, "spacing": 0.969}
-
-
-def ellipse(n, layout="staggered", mu=0.01, t_end=1.5, **scene):
-    """The classic rubber band: 2N points (spacing 0.969 h), per-link constant 195 at N = 64, 98 at N = 128."""
-    sc = {**ELLIPSE, "stiffness": 2.957 * (64 / n) ** 2, **scene}
-    return {"scene": sc, "grid": {"n": n, "layout": layout}, "fluid": {"mu": mu}, "time": {"t_end": t_end},
-            "output": {"every": 50}}
+ellipse = rubber_band
 
 
 def racetrack(n=64, t_end=0.25, **scene):

@@ -7,6 +7,7 @@ from snakemake.utils import Paramspace
 
 from analysis.cost import request_minutes
 from analysis.grid import fmt, run_config, sweep_table, variant_table
+from analysis.stability import rubber_band
 from analysis.study import default_n, resolve_study
 
 config.update(resolve_study(config))     # every default filled; a bad key (study or solver) fails here
@@ -52,14 +53,6 @@ FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar
                 + [f"ustar_time_D~{fmt(D)}" for D in FIG["ustar_time_D"]]
                 + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG["ustar_diff_Wo"]])
 FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
-
-
-def membrane_config(n):
-    """The rubber band: a 0.2 × 0.4 ellipse of 2N zero-rest-length springs (spacing 0.969 h), per-link constant
-    195 at N = 64 (stiffness 2.957·(64/N)²), μ = 0.01, 1.5 time units."""
-    return {"scene": {"type": "ellipse", "a": 0.2, "b": 0.4, "rest_length": 0.0, "spacing": 0.969,
-                      "stiffness": 2.957 * (64 / n) ** 2},
-            "grid": {"n": n}, "fluid": {"mu": 0.01}, "time": {"t_end": 1.5}, "output": {"every": 50}}
 
 
 def existing(*paths):

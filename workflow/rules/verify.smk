@@ -164,7 +164,7 @@ rule stability_membrane:
     wildcard_constraints:
         n=r"\d+",
     params:
-        solver=lambda wc: {**membrane_config(int(wc.n)), "grid": {"n": int(wc.n), "layout": wc.layout}},
+        solver=lambda wc: rubber_band(int(wc.n), wc.layout),
         iterations=STAB["bisection_steps"],
         t_end=1.5,
     threads: 1
