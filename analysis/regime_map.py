@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 
 from . import errors
+from .report import md_table
 from .reduce import run_row
 
 SHARP_SHARE = 0.5      # a jump is "sharp" if one neighbouring pair differs beyond both errors and carries at
@@ -91,7 +92,6 @@ def section(df, tr, electro=None, d_reach=None):
         out.append(text + ".")
     out.append("")
     cols = ["Wo", "kind", "D_lo", "D_hi", "crossings", "sharp", "jump", "jump_D_lo", "jump_D_hi"]
-    from .report import md_table
     out += [md_table(tr, cols), ""]
     if electro is not None and len(electro):
         out += ["Electrophysiology on the same D grid (and finer), rule `regime_map_table`:", "",

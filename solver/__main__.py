@@ -6,6 +6,8 @@ import sys
 
 from .config import COMMON, ConfigError, describe, keys_markdown, load
 from .logs import setup_logging
+from .run import run
+from .timestep import BlowUp
 from .scenes import SCENES
 
 EXIT_CONFIG, EXIT_BLOWUP = 2, 3
@@ -50,11 +52,9 @@ def main(argv=None):
         print(f"error: config {args.config}: {e}", file=sys.stderr)
         return EXIT_CONFIG
     if args.command == "draw":
-        from .draw import draw
+        from .draw import draw          # matplotlib is loaded only to draw
         draw(cfg, args.out)
         return 0
-    from .run import run
-    from .timestep import BlowUp
     try:
         run(cfg, args.out, resume=args.resume)
     except ConfigError as e:          # refused while building the scene, before the first step

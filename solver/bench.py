@@ -19,10 +19,12 @@ import tracemalloc
 import numpy as np
 
 from . import delta
+from .config import resolve
 from .fhn import Cable, FHNParams
 from .forces import Springs, Targets
 from .grid import Grid
 from .model import IBModel
+from .run import prepare
 from .structure import Structure
 
 
@@ -128,8 +130,6 @@ PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
 def racetrack_case(n, threads, scheme, warm=20):
     """The default racetrack (D = 100, Wo = 1, dt: auto) and its Simulation, after `warm` steps (compile, leave
     the start-up transient)."""
-    from .config import resolve
-    from .run import prepare
     cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
                    "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0, "scheme": scheme}})
     scene, sim = prepare(cfg)

@@ -5,12 +5,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from .scenes.racetrack import build_structure  # noqa: E402
+
 COLOURS = {"rigid_outer": "k", "rigid_inner": "k", "flexible_outer": "r", "flexible_inner": "r",
            "pericardium": "b", "membrane": "r"}
 
 
 def draw(cfg, out):
-    from .scenes.racetrack import build_structure
     if cfg["scene"]["type"] != "racetrack":
         raise SystemExit("draw: only scene.type = racetrack has a geometry figure")
     geo, st, idx = build_structure(cfg)

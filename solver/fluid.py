@@ -247,23 +247,3 @@ class Fluid:
         if self.grid.staggered:
             return ((np.roll(v, -1, 1) - v) - (np.roll(u, -1, 0) - u)) / h
         return ((np.roll(v, -1, 1) - np.roll(v, 1, 1)) - (np.roll(u, -1, 0) - np.roll(u, 1, 0))) / (2 * h)
-
-    def fft_time_probe(self, repeats=50):
-        """Median seconds of the 8 real FFTs of one step (4 r2c + 4 c2r), each execute timed alone."""
-        import time
-        samples = []
-        for _ in range(repeats):
-            total = 0.0
-            for k in range(2):
-                for i in range(2):
-                    t0 = time.perf_counter()
-                    self.plans.forward(i)
-                    total += time.perf_counter() - t0
-                self._c[...] = self.uh * self._scale
-                for i in range(2):
-                    t0 = time.perf_counter()
-                    self.plans.inverse("u_half", i)
-                    total += time.perf_counter() - t0
-            samples.append(total)
-        return float(np.median(samples))
-

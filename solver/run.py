@@ -7,7 +7,9 @@ import time
 
 import xarray as xr
 
+from . import __version__
 from .output import build_dataset, write_atomic
+from .scenes import SCENES, add_output_recorders
 from .simulation import Checkpoint, Simulation
 from .timestep import choose_dt
 
@@ -39,14 +41,12 @@ def steps_for(dt, t_end, period=None):
 def checkpoint_tag(cfg, dt):
     """What a checkpoint must match to be resumed: the resolved config (hash), dt (repr: dt: auto comes from a
     power iteration whose round-off depends on the machine) and the solver version."""
-    from . import __version__
     return {"config": hashlib.sha1(json.dumps(cfg, sort_keys=True, default=str).encode()).hexdigest(),
             "dt": repr(float(dt)), "solver": __version__}
 
 
 def prepare(cfg, out=None):
     """Build the scene and its Simulation (dt chosen, recorders attached) without running it."""
-    from .scenes import SCENES, add_output_recorders
     start = time.perf_counter()
     module = SCENES[cfg["scene"]["type"]]
     scene = add_output_recorders(module.build(cfg), cfg)
