@@ -296,11 +296,11 @@ def test_checkpoint_with_another_dt_is_not_resumed(tmp_path, monkeypatch, caplog
 
 
 def test_checkpoint_of_another_solver_version_is_not_resumed(tmp_path, monkeypatch, caplog):
-    import solver
+    import solver.run
     cfg = resolve(dict(ELLIPSE))
     out = str(tmp_path / "e.nc")
     _ckpt_run(cfg, out)
-    monkeypatch.setattr(solver, "__version__", "99.0")
+    monkeypatch.setattr(solver.run, "__version__", "99.0")        # the version the tag is built from
     scene, sim = prepare(cfg, out)
     with caplog.at_level(logging.WARNING, logger="solver"):
         assert not sim.checkpoint.load(sim)

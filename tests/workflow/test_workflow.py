@@ -94,17 +94,22 @@ def test_smoke_table_and_figures(smoke):
 
 def test_smoke_changed_statistic_reruns_the_reduction_not_the_simulations(smoke):
     """The statistics live in analysis/ and the reducing rules take that code as input: an edit of
-    analysis/beats.py (its modification time moved forward) plans the reduction and what follows, and no
-    simulation."""
+    analysis/beats.py (a line appended; Snakemake compares checksums, so a touch alone is no edit) plans the
+    reduction and what follows, and no simulation. The file is restored byte for byte."""
     beats = os.path.join(ROOT, "analysis", "beats.py")
     st = os.stat(beats)
+    original = open(beats, "rb").read()
     cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
     clean = smk("-n", "-d", str(smoke), *cfg)
     assert clean.returncode == 0 and "rule reduce" not in clean.stdout, clean.stdout
     try:
-        os.utime(beats, (st.st_atime, time.time() + 60))
+        with open(beats, "ab") as fh:
+            fh.write(b"# an edited statistic\n")
+        os.utime(beats, (st.st_atime, time.time() + 1))
         p = smk("-n", "-d", str(smoke), *cfg)
     finally:
+        with open(beats, "wb") as fh:
+            fh.write(original)
         os.utime(beats, (st.st_atime, st.st_mtime))
     assert p.returncode == 0, p.stderr
     rules = [l.strip() for l in p.stdout.splitlines() if l.strip().startswith("rule ")]
