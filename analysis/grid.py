@@ -77,6 +77,17 @@ def run_config(config, D, Wo, stiffness, extra=None, variant="base"):
         if all(float(point[k]) == float(v) for k, v in ov["match"].items()):
             for k, v in ov["set"].items():
                 set_dotted(raw, k, v)
-    for k, v in {**variant_set(config, variant), **(extra or {})}.items():
+    for k, v in {**variant_set(config, variant), **picture_set(config, point, variant), **(extra or {})}.items():
         set_dotted(raw, k, v)
     return raw
+
+
+def picture_set(config, point, variant="base"):
+    """Output keys of the points the pump figures and movies draw (`pictures:`): markers and fields over the
+    last beat. Output only: the physics of the run is unchanged."""
+    p = config.get("pictures")
+    if not p or variant != "base" or point["stiffness"] != 1.0 or point["Wo"] != float(p["Wo"]) \
+            or point["D"] not in [float(D) for D in p["D"]]:
+        return {}
+    return {"output.markers": True, "output.markers_every": p["every"], "output.fields": list(p["fields"]),
+            "output.fields_every": p["every"], "output.keep_last": p["keep_last"]}

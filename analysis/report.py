@@ -16,6 +16,10 @@ FIGURE_RULES = {
     "work_precision": ("convergence_table", "Error against wall time, refinement in N and in dt."),
     "work_precision_fhn": ("convergence_table", "FHN cable alone: front-speed error against wall time."),
     "stability": ("stability_table", "Largest stable fixed dt (bisection) against stiffness, with dt auto."),
+    "pump_schematic": ("fig_pump", "The paper's electro-dynamic schematic from data: the flexible section at four "
+                                   "phases of the last beat chosen from the pulse position (analysis/phases.py), "
+                                   "muscles coloured by activation, the FHN potential along the tube (inset)."),
+    "pump_flow": ("fig_pump", "Vorticity and velocity at the same phases, cropped to the flexible section."),
 }
 
 
@@ -240,6 +244,15 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
              "`stat_error_u_star` (the 95 % batch-means half-width `ci95_u_star`, or for a periodic run the "
              "periodicity residual `residual_u_star`).", ""]
     lines += claims_section(df)
+    if "pump_schematic" in figure_names:
+        lines += ["### The mechanism the claims are about, drawn from the runs", "",
+                  "The paper's schematic (Fig. electro_schematic: the tube at rest, the pacemaker firing, the action "
+                  "potential travelling and contracting the tube) drawn from the `pictures:` runs, one row per D: the "
+                  "panel titles give the time, U* and the position of the pulse front (0: pacemaker end, 1: far "
+                  "end of the section), so the two rows show how far the wave that claims a-c are about travels "
+                  "in a beat at each D.", "",
+                  "![pump_schematic](figures/pump_schematic.png)", "",
+                  "![pump_flow](figures/pump_flow.png)", ""]
     lines += ["## Measured trends against the paper's claims", ""] + trends(base) + [""]
     lines += statistics(df) + stimulus(df, stimulus_csv)
     for path in sections:                       # e.g. results/regime_map.md from `snakemake regime_map`

@@ -90,6 +90,16 @@ STUDY = {
         "Wo": Spec("list", [0.3, 1.0, 3.0], "Womersley numbers of the map", **POSITIVE),
         "stiffness": Spec("number", 1.0, "stiffness multiplier of the map", **POSITIVE),
         "electro_D": Spec("list", [], "extra D values of the cable-alone electrophysiology table", **POSITIVE)},
+    "pictures": {
+        "D": Spec("list", [100.0, 0.1], "the runs (at Wo = pictures.Wo, stiffness 1) that store markers and fields "
+                  "over their last beat for the pump figures and movies", **POSITIVE),
+        "Wo": Spec("number", 1.0, "Womersley number of those runs", **POSITIVE),
+        "every": Spec("integer", 128, "steps between stored frames (about 40 per beat at N = 128)", lo=1),
+        "fields": Spec("list", ["u", "v", "omega"], "grid fields stored with the markers",
+                       choices=["u", "v", "p", "omega"]),
+        "keep_last": Spec("number", 1.0, "time window kept (1.0: the last beat at f = 1)", **POSITIVE),
+        "movie_format": Spec("string", "gif", "format of `snakemake movies` (mp4 needs the extra `movie`)",
+                             choices=["gif", "mp4"])},
     "report": {"verification": Spec("bool", True, "include the convergence and stability sections (runs those "
                                     "targets)")},
 }

@@ -34,6 +34,11 @@ def parser():
     d.add_argument("config")
     d.add_argument("--out", required=True, help="PNG/PDF path")
     d.add_argument("--set", action="append", default=[], metavar="KEY.SUB=VALUE")
+    mv = sub.add_parser("movie", help="a movie of a run that stored markers (and fields): tube, muscle activation, "
+                        "vorticity, U*(t)")
+    mv.add_argument("run", help="run NetCDF (output.markers: true; fields u, v, omega optional)")
+    mv.add_argument("--out", required=True, help="beat.gif, or beat.mp4 (extra `movie`: imageio-ffmpeg)")
+    mv.add_argument("--fps", type=int, default=12, help="frames per second")
     return p
 
 
@@ -42,6 +47,8 @@ def main(argv=None):
     if args.command == "keys":
         print(keys_markdown())
         return 0
+    if args.command == "movie":
+        return movie(args)
     setup_logging(getattr(args, "log", None))
     try:
         cfg = load(args.config, args.set)
@@ -64,6 +71,18 @@ def main(argv=None):
         logging.getLogger("solver").error("%s", e)
         print(f"error: {e}", file=sys.stderr)
         return EXIT_BLOWUP
+    return 0
+
+
+def movie(args):
+    from . import movie as mv               # matplotlib is loaded only to draw
+    from .picture import NoMarkers
+    try:
+        frames = mv.make(args.run, args.out, fps=args.fps)
+    except (NoMarkers, mv.MissingExtra, ValueError, OSError) as e:
+        print(f"error: {args.run}: {e}", file=sys.stderr)
+        return EXIT_CONFIG
+    print(f"wrote {args.out} ({frames} frames)", file=sys.stderr)
     return 0
 
 

@@ -55,6 +55,8 @@ COMMON = {
         "fields_every": Spec("integer", 1000, "steps between stored fields", lo=1),
         "markers": Spec("bool", False, "store Lagrangian positions"),
         "markers_every": Spec("integer", 1000, "steps between stored marker positions", lo=1),
+        "keep_last": Spec("number", 0.0, "time window of stored fields and markers kept at the end of the run (0: "
+                          "every sample; racetrack: 1.0 keeps the last beat)", lo=0, units="T"),
     },
 }
 

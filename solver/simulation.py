@@ -12,16 +12,26 @@ log = logging.getLogger("solver")
 
 
 class Recorder:
-    """Callback sampling `sample(model) -> {name: value}` every `every` steps onto time dimension `dim`."""
+    """Callback sampling `sample(model) -> {name: value}` every `every` steps onto time dimension `dim`.
+    `keep` > 0 keeps only the samples of the last `keep` time units (a rolling window: the fields of the final
+    beat without storing every beat)."""
 
-    def __init__(self, dim, every, sample, meta):
-        self.dim, self.every, self.sample, self.meta = dim, int(every), sample, meta
+    def __init__(self, dim, every, sample, meta, keep=0.0):
+        self.dim, self.every, self.sample, self.meta, self.keep = dim, int(every), sample, meta, float(keep)
         self.t, self.data = [], {k: [] for k in meta}
 
     def __call__(self, model):
         self.t.append(model.t)
         for k, v in self.sample(model).items():
             self.data[k].append(np.array(v, dtype=float, copy=True))
+        if self.keep > 0:
+            old = 0
+            while model.t - self.t[old] > self.keep * (1 + 1e-9):
+                old += 1
+            if old:
+                del self.t[:old]
+                for v in self.data.values():
+                    del v[:old]
 
     def state(self):
         return {"t": np.array(self.t), **{k: np.array(v) for k, v in self.data.items()}}

@@ -54,13 +54,14 @@ def add_output_recorders(scene, cfg):
             m.fluid.store_pressure = True
         dims = {f: field_dims(g, f) for f in fields}
         meta = {FIELD_META[f][0]: (dims[f], FIELD_META[f][1], FIELD_META[f][2]) for f in fields}
-        scene.recorders.append(Recorder("field_time", out["fields_every"], sample, meta))
+        scene.recorders.append(Recorder("field_time", out["fields_every"], sample, meta, keep=out["keep_last"]))
         scene.coords.update(grid_coords(g, sorted({d for dd in dims.values() for d in dd})))
     if out["markers"] and hasattr(m, "structure"):
         st = m.structure
         meta = {"X": (("point",), "L", "Lagrangian x position"), "Y": (("point",), "L", "Lagrangian y position")}
         scene.recorders.append(Recorder("marker_time", out["markers_every"],
-                                        lambda model: {"X": model.X[:, 0], "Y": model.X[:, 1]}, meta))
+                                        lambda model: {"X": model.X[:, 0], "Y": model.X[:, 1]}, meta,
+                                        keep=out["keep_last"]))
         scene.coords["point"] = (np.arange(st.nb), {"units": "1", "long_name": "Lagrangian point index"})
         scene.static["group"] = (("point",), np.array([st.group_names[g] for g in st.group_of_point]),
                                  {"units": "1", "long_name": "structure group of each point"})

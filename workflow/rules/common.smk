@@ -49,7 +49,9 @@ def figure_files(name):
 
 
 FIG = config["figures"]
+PICTURE_RUNS = [run_path(D, config["pictures"]["Wo"], 1.0) for D in config["pictures"]["D"]]
 FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
+                + (["pump_schematic", "pump_flow"] if PICTURE_RUNS else [])
                 + [f"ustar_time_D~{fmt(D)}" for D in FIG["ustar_time_D"]]
                 + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG["ustar_diff_Wo"]])
 FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]

@@ -102,6 +102,52 @@ rule fig_mean_ustar:
         "../scripts/figure.py"
 
 
+rule fig_pump:
+    input:
+        PICTURE_RUNS,
+    output:
+        schematic=figure_files("pump_schematic"),
+        flow=figure_files("pump_flow"),
+    log:
+        "results/logs/figures/pump.log",
+    params:
+        figure="pump",
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule movies:
+    input:
+        expand("results/movies/{run}.{ext}", run=[os.path.basename(p)[:-3] for p in PICTURE_RUNS],
+               ext=config["pictures"]["movie_format"]),
+
+
+rule movie:
+    input:
+        "results/runs/{run}.nc",
+    output:
+        "results/movies/{run}.{ext}",
+    log:
+        "results/logs/movies/{run}.{ext}.log",
+    wildcard_constraints:
+        ext="gif|mp4",
+        run=r"D~[^/]+",
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=4000,
+    conda:
+        "../envs/heartpump.yaml"
+    shell:
+        "python -m solver movie {input} --out {output} > {log} 2>&1"
+
+
 rule report:
     input:
         table="results/tables/mean_velocity.csv",

@@ -25,6 +25,10 @@ elif name == "mean_ustar":
         mean_ustar.vs_stiffness(snakemake.input.table, snakemake.params.stiffness_Wo, out)
     else:
         mean_ustar.vs_wo(snakemake.input.table, out)
+elif name == "pump":
+    from analysis.figures import pump
+    pump.schematic(inp, list(snakemake.output.schematic))
+    pump.flow(inp, list(snakemake.output.flow))
 else:
     raise ValueError(f"unknown figure {name!r}")
 logging.info("wrote %s", out)
