@@ -3,10 +3,11 @@ the muscle stations), not at fixed times:
 
 - `rest`: the least total activation Σ max(v, 0)⁴ over the stations (the tube relaxed);
 - `firing`: the largest activation of the pacemaker-region stations (the pacemaker contracts the tube);
-- `mid-tube`: the first time the pulse front (the farthest station with v > THRESHOLD) reaches half of the
-  farthest reach of the beat, and at least the end of the pacemaker region;
-- `far end`: the time of the farthest reach of the front (the far end of the section when the pulse gets
-  there; where it stops otherwise) - the wave arriving or dying out, the tube behind it relaxing.
+- `mid-tube`: the first time after the firing that the front of the newest pulse (the far end of the excited
+  stretch, v > THRESHOLD, nearest the pacemaker) reaches half of its farthest reach in the beat, and at least
+  the end of the pacemaker region;
+- `far end`: the time of that farthest reach (the far end of the section when the pulse gets there, where it
+  stops otherwise): the wave arriving or dying out, the tube behind it relaxing.
 
 Station positions are fractions of the flexible section from its pacemaker end."""
 import numpy as np
@@ -16,10 +17,16 @@ NAMES = ("rest", "firing", "mid-tube", "far end")
 
 
 def front(v, s, threshold=THRESHOLD):
-    """Pulse front per time: the largest station position with v > threshold (NaN where none is)."""
+    """Front of the newest pulse per time: the far end of the excited stretch (v > threshold) nearest the
+    pacemaker end (NaN where no station is excited). An older pulse further along does not count."""
     on = v > threshold
-    idx = np.where(on.any(axis=1), len(s) - 1 - np.argmax(on[:, ::-1], axis=1), -1)
-    return np.where(idx >= 0, s[np.maximum(idx, 0)], np.nan)
+    out = np.full(len(v), np.nan)
+    for i, row in enumerate(on):
+        first = np.argmax(row)
+        if row[first]:
+            off = np.nonzero(~row[first:])[0]
+            out[i] = s[first + off[0] - 1] if off.size else s[-1]
+    return out
 
 
 def choose(t, v, s, pacemaker, period, beat=None):
@@ -31,14 +38,16 @@ def choose(t, v, s, pacemaker, period, beat=None):
     tt, vv = t[sel], v[sel]
     act = np.clip(vv, 0, None) ** 4
     f = front(vv, s)
-    reach = np.nanmax(f) if np.isfinite(f).any() else 0.0
     pm_end = s[pacemaker].max() if pacemaker.any() else 0.0
     i_fire = int(np.argmax(act[:, pacemaker].sum(axis=1))) if pacemaker.any() else int(np.argmax(act.sum(axis=1)))
-    i_far = int(np.nanargmax(f)) if np.isfinite(f).any() else i_fire
+    after = np.nan_to_num(f, nan=-1.0)
+    after[:i_fire] = -1.0                                 # the pulse of this beat: from its firing on
+    reach = float(max(after.max(), 0.0))
+    i_far = int(np.argmax(after)) if after.max() >= 0 else i_fire
     half = max(0.5 * reach, min(pm_end, reach))
-    later = np.nonzero(np.nan_to_num(f, nan=-1.0) >= half - 1e-12)[0]
-    i_mid = int(later[later >= min(i_fire, i_far)][0]) if later.size else i_fire
+    later = np.nonzero(after >= half - 1e-12)[0]
+    i_mid = int(later[0]) if later.size else i_fire
     times = {"rest": float(tt[int(np.argmin(act.sum(axis=1)))]), "firing": float(tt[i_fire]),
              "mid-tube": float(tt[i_mid]), "far end": float(tt[i_far])}
-    fronts = {p: float(np.interp(times[p], tt, np.nan_to_num(f, nan=0.0))) for p in times}
+    fronts = {p: float(np.nan_to_num(f, nan=0.0)[np.argmin(np.abs(tt - times[p]))]) for p in times}
     return {"times": times, "front": fronts, "reach": float(reach), "beat": k}

@@ -81,7 +81,8 @@ def write_atomic(ds, path):
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
     tmp = os.path.join(d, f".{os.path.basename(path)}.tmp-{os.getpid()}")
-    enc = {v: {"zlib": True, "complevel": 4} for v in ds.data_vars}
+    enc = {v: {"zlib": True, "complevel": 4, **({"dtype": "float32"} if "field_time" in ds[v].dims else {})}
+           for v in ds.data_vars}            # stored grid fields (pictures) in single precision: half the bytes
     try:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
         os.replace(tmp, path)

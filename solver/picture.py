@@ -50,10 +50,10 @@ def activation(v):
     return np.clip(v, 0, None) ** 4
 
 
-def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6):
+def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6, muscles=True):
     """Walls of marker frame k (flexible walls as lines, held parts as dots inside `frame`), and the muscles
-    as segments across the tube coloured by `act` (per station; none: grey). Returns the muscles'
-    LineCollection (for a colour bar)."""
+    as segments across the tube coloured by `act` (per station; none: grey; muscles=False: not drawn).
+    Returns the muscles' LineCollection (for a colour bar), or None."""
     from matplotlib.collections import LineCollection
     gr = groups(ds)
     X, Y = ds.X.values[k], ds.Y.values[k]
@@ -66,6 +66,11 @@ def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6):
     for name in WALLS:
         i = gr[name]
         ax.plot(X[i], Y[i], "-", color="C3", lw=lw)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    if not muscles:
+        return None
     fo, fi = gr["flexible_outer"], gr["flexible_inner"]
     seg = np.stack([np.c_[X[fi], Y[fi]], np.c_[X[fo], Y[fo]]], axis=1)
     lc = LineCollection(seg, cmap=cmap, linewidths=0.9)
@@ -75,9 +80,6 @@ def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6):
         lc.set_array(np.asarray(act, float))
         lc.set_clim(0, ACTIVATION_MAX)
     ax.add_collection(lc)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal")
     return lc
 
 

@@ -44,12 +44,15 @@ def test_phases_follow_the_pulse(speed, reach):
     assert (v[np.argmin(np.abs(t - T["rest"]))] <= 0).all()           # at rest: no muscle active
 
 
-def test_front_is_the_farthest_excited_station():
-    v = np.full((3, len(S)), -0.1)
+def test_front_is_the_newest_pulse():
+    """The front is the far end of the excited stretch nearest the pacemaker: an older pulse further along (the
+    previous beat's, still travelling) does not count."""
+    v = np.full((4, len(S)), -0.1)
     v[1, 5:9] = 1.0
     v[2, [3, 30]] = 0.8
+    v[3, 38:] = 1.0
     f = front(v, S)
-    assert np.isnan(f[0]) and f[1] == pytest.approx(S[8]) and f[2] == pytest.approx(S[30])
+    assert np.isnan(f[0]) and f[1] == pytest.approx(S[8]) and f[2] == pytest.approx(S[3]) and f[3] == S[-1]
 
 
 @pytest.fixture(scope="module")

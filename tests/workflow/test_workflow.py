@@ -79,7 +79,7 @@ def test_smoke_table_and_figures(smoke):
     assert (base[base.Wo < 10].resolution_case == "D=100, Wo=1").all()
     names = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
              "ustar_time_D~100.0", "ustar_diff_Wo~0.1", "ustar_diff_Wo~10.0", "work_precision",
-             "work_precision_fhn", "stability"]
+             "work_precision_fhn", "stability", "pump_schematic", "pump_flow"]
     for n in names:
         for ext in ("png", "pdf"):
             f = res / "figures" / f"{n}.{ext}"
@@ -115,6 +115,20 @@ def test_smoke_changed_statistic_reruns_the_reduction_not_the_simulations(smoke)
     rules = [l.strip() for l in p.stdout.splitlines() if l.strip().startswith("rule ")]
     assert "rule reduce:" in rules and "rule convergence_table:" in rules, rules
     assert not any(r.startswith(("rule simulate", "rule convergence_run", "rule stability_")) for r in rules), rules
+
+
+def test_smoke_movies_target(smoke):
+    """`snakemake movies` makes one movie per `pictures:` run (not part of the default study), one frame per
+    stored marker frame."""
+    import xarray as xr
+    from PIL import Image
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    p = smk("movies", "--cores", "2", "-d", str(smoke), *cfg)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    for D in ("100.0", "0.1"):
+        run = smoke / "results" / "runs" / f"D~{D}_Wo~1.0_stiffness~1.0.nc"
+        movie = smoke / "results" / "movies" / f"D~{D}_Wo~1.0_stiffness~1.0.gif"
+        assert Image.open(movie).n_frames == len(xr.open_dataset(run).marker_time) >= 2
 
 
 def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):
