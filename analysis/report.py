@@ -18,7 +18,7 @@ FIGURE_RULES = {
     "stability": ("stability_table", "Largest stable fixed dt (bisection) against stiffness, with dt auto."),
     "pump_schematic": ("fig_pump", "The paper's electro-dynamic schematic from data: the flexible section at four "
                                    "phases of the last beat chosen from the pulse position (analysis/phases.py), "
-                                   "muscles coloured by activation, the FHN potential along the tube (inset)."),
+                                   "muscles coloured by activation, the FHN potential along the tube (above each panel)."),
     "pump_flow": ("fig_pump", "Vorticity and velocity at the same phases, cropped to the flexible section."),
 }
 
