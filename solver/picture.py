@@ -61,8 +61,8 @@ def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6, muscles
     for name in HELD:
         if name in gr:
             i = gr[name]
-            inside = (X[i] >= x0) & (X[i] <= x1) & (Y[i] >= y0) & (Y[i] <= y1)
-            ax.plot(X[i][inside], Y[i][inside], ".", ms=1.5, color="0.35" if name != "pericardium" else "C0")
+            mx, my = inside(X[i], Y[i], (x0, x1, y0, y1))
+            ax.plot(X[i][mx & my], Y[i][mx & my], ".", ms=1.5, color="0.35" if name != "pericardium" else "C0")
     for name in WALLS:
         i = gr[name]
         ax.plot(X[i], Y[i], "-", color="C3", lw=lw)
@@ -83,6 +83,17 @@ def draw_tube(ax, ds, k, act=None, cmap="inferno_r", frame=None, lw=1.6, muscles
     return lc
 
 
+def inside(xs, ys, frame):
+    """Masks of the coordinates xs, ys inside frame (x0, x1, y0, y1)."""
+    return (xs >= frame[0]) & (xs <= frame[1]), (ys >= frame[2]) & (ys <= frame[3])
+
+
+def vorticity_coords(ds):
+    """(x, y) coordinates of the stored vorticity (corners on the MAC grid, nodes on the collocated one)."""
+    w = ds.vorticity
+    return w[w.dims[2]].values, w[w.dims[1]].values
+
+
 def node_velocity(ds, j):
     """Velocity of field frame j at the grid nodes (MAC faces averaged onto the nodes)."""
     u, v = ds.velocity_x.values[j], ds.velocity_y.values[j]
@@ -96,16 +107,15 @@ def draw_flow(ax, ds, j, frame, vmax, speed=None, every=3, cmap="RdBu_r"):
     """Vorticity of field frame j inside `frame` (symmetric colour scale ±vmax) with velocity arrows on every
     `every`-th node, `every` cells long at |u| = speed (default: this frame's largest speed in the frame).
     Returns the QuadMesh (for a colour bar)."""
-    x0, x1, y0, y1 = frame
-    w = ds.vorticity
-    xs, ys = w[w.dims[2]].values, w[w.dims[1]].values
-    ix, iy = (xs >= x0) & (xs <= x1), (ys >= y0) & (ys <= y1)
-    mesh = ax.pcolormesh(xs[ix], ys[iy], w.values[j][np.ix_(iy, ix)], cmap=cmap, vmin=-vmax, vmax=vmax,
+    xs, ys = vorticity_coords(ds)
+    ix, iy = inside(xs, ys, frame)
+    mesh = ax.pcolormesh(xs[ix], ys[iy], ds.vorticity.values[j][np.ix_(iy, ix)], cmap=cmap, vmin=-vmax, vmax=vmax,
                          shading="nearest", rasterized=True)
     if "velocity_x" in ds and "velocity_y" in ds:
         u, v = node_velocity(ds, j)
         xn, yn = ds.x.values, ds.y.values
-        jx, jy = np.nonzero((xn >= x0) & (xn <= x1))[0][::every], np.nonzero((yn >= y0) & (yn <= y1))[0][::every]
+        mx, my = inside(xn, yn, frame)
+        jx, jy = np.nonzero(mx)[0][::every], np.nonzero(my)[0][::every]
         uu, vv = u[np.ix_(jy, jx)], v[np.ix_(jy, jx)]
         h = xn[1] - xn[0]
         speed = speed or float(np.hypot(uu, vv).max()) or 1.0
@@ -116,16 +126,14 @@ def draw_flow(ax, ds, j, frame, vmax, speed=None, every=3, cmap="RdBu_r"):
 
 def speed_scale(ds, frames, frame, q=99.0):
     """The q-th percentile of the node speed inside `frame` over `frames` (a common arrow scale)."""
-    xn, yn = ds.x.values, ds.y.values
-    ix, iy = (xn >= frame[0]) & (xn <= frame[1]), (yn >= frame[2]) & (yn <= frame[3])
+    ix, iy = inside(ds.x.values, ds.y.values, frame)
     vals = [np.hypot(*(c[np.ix_(iy, ix)] for c in node_velocity(ds, j))) for j in frames]
     return float(np.percentile(np.stack(vals), q)) or 1.0
 
 
 def vorticity_scale(ds, frames, frame, q=99.0):
     """A symmetric colour limit for the vorticity: the q-th percentile of |ω| inside `frame` over `frames`."""
-    w = ds.vorticity
-    xs, ys = w[w.dims[2]].values, w[w.dims[1]].values
-    ix, iy = (xs >= frame[0]) & (xs <= frame[1]), (ys >= frame[2]) & (ys <= frame[3])
-    vals = np.abs(np.stack([w.values[j][np.ix_(iy, ix)] for j in frames]))
+    ix, iy = inside(*vorticity_coords(ds), frame)
+    w = ds.vorticity.values
+    vals = np.abs(np.stack([w[j][np.ix_(iy, ix)] for j in frames]))
     return float(np.percentile(vals, q)) or 1.0
