@@ -9,6 +9,7 @@ include: "workflow/rules/reduce.smk"
 include: "workflow/rules/electro.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/regime.smk"
+include: "workflow/rules/resolved.smk"
 
 
 rule all:

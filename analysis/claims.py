@@ -68,6 +68,17 @@ def _get(t, D, Wo, stiffness=1.0, variant="base"):
     return g.iloc[0] if len(g) else None
 
 
+def _present(t, wos):
+    """The Wo values of a claim's fixed list within the table's Wo span: a table restricted to a regime (e.g.
+    Wo <= 3) leaves the others out of the claim instead of counting them as open, while a Wo inside the span
+    without its run stays open ("run missing"); none: Missing."""
+    lo, hi = (t.Wo.min(), t.Wo.max()) if len(t) else (np.nan, np.nan)
+    have = [Wo for Wo in wos if lo * (1 - 1e-9) <= Wo <= hi * (1 + 1e-9)]
+    if not have:
+        raise Missing(f"no runs at Wo {', '.join(f'{w:g}' for w in wos)}")
+    return have
+
+
 def _blocked(*rows):
     bad = [f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g}" for r in rows if r.rep == 0]
     return "not reproducible: " + ", ".join(bad) if bad else None
@@ -218,7 +229,7 @@ def claim_d_nonlinear(t, variant):
 def _more(t, col, d_more, d_less, factor, wos, name):
     """Per Wo: col(d_more) > factor x col(d_less) -> for, col(d_more) x factor < col(d_less) -> against."""
     parts = []
-    for Wo in wos:
+    for Wo in _present(t, wos):
         hi, lo = _get(t, d_more, Wo), _get(t, d_less, Wo)
         if hi is None or lo is None:
             parts.append((OPEN, f"Wo={Wo:g}: run missing"))
@@ -230,7 +241,8 @@ def _more(t, col, d_more, d_less, factor, wos, name):
 
 def claim_f(t, col):
     parts = []
-    for Wo, want in PEAKS[col].items():
+    for Wo in _present(t, list(PEAKS[col])):
+        want = PEAKS[col][Wo]
         r = _get(t, D_PERISTALTIC, Wo)
         why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(r[col]) else "value missing")
         o = OPEN if why else FOR if int(r[col]) == want else AGAINST
@@ -240,7 +252,7 @@ def claim_f(t, col):
 
 def claim_g_remains(t):
     parts = []
-    for Wo in WO_DIFF_FIGS:
+    for Wo in _present(t, WO_DIFF_FIGS):
         r = _get(t, D_PERISTALTIC, Wo)
         bf = np.nan if r is None else float(r.backflow_fraction)
         why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(bf) else "value missing")

@@ -15,6 +15,7 @@ def fmt(x):
 
 
 REPLICATE = "replicate"
+RESOLVED = "resolved"     # the resolved tier: the point's own config, refined (keys passed as extra)
 
 
 def sweep_table(sweeps, variants=False):
@@ -43,7 +44,7 @@ def variant_table(config):
 
 def variant_set(config, variant):
     """Dotted solver keys a variant sets on top of its point's config."""
-    if variant == "base":
+    if variant in ("base", RESOLVED):
         return {}
     if variant == REPLICATE:
         p = config["statistics"]["perturbation"]

@@ -13,6 +13,12 @@ import pandas as pd
 BEGIN, END = "<!-- results:begin (python -m analysis.readme_results) -->", "<!-- results:end -->"
 
 
+def subsection(report, title):
+    """The body of the report subsection `### title` (up to the next heading)."""
+    m = re.search(r"^### " + re.escape(title) + r"\n(.*?)(?=^##|\Z)", report, re.S | re.M)
+    return m.group(1).strip() if m else ""
+
+
 def mean_table(df):
     """Wo rows × D columns of mean U* ± error_u_star (base runs, stiffness 1); markers: † not reproducible,
     ‡ resolution error unknown, * not periodic (batch-means interval)."""
@@ -40,7 +46,7 @@ def section(report, title):
     return m.group(1).strip() if m else ""
 
 
-def block(df, report):
+def block(df, report, resolved=None):
     n = ",".join(map(str, sorted(set(df.N))))
     out = [BEGIN, "", f"Quoted from `results/report.md` and `results/tables/mean_velocity.csv` of the default study "
            f"(N = {n}, {len(df)} table rows). Mean U* ± error (resolution error of the nearest convergence case + "
@@ -48,8 +54,16 @@ def block(df, report):
            "of a periodic one); * not periodic (batch-means interval over 20 beats), † the two "
            "realisations disagree, ‡ resolution error unknown (no convergence case at this Wo; statistical only):",
            "", mean_table(df), ""]
+    tiers = subsection(report, "The claims at both tiers")
     claims = section(report, "The paper's claims, decided from the data")
-    if claims:
+    if tiers and resolved is not None:
+        n = "/".join(sorted({str(x) for x in resolved.levels}, key=len))
+        out += [f"The resolved tier (`snakemake resolved`; each point at its own grid ladder, N = {n}; the report's "
+                "section *The resolved tier* gives the rule): resolved mean U* ± error:", "",
+                mean_table(resolved.assign(periodic_tolerance_met=1.0, reproducible=-1)), "",
+                "The paper's claims at both tiers (`analysis/claims.py` on each table; the full rules and deciding "
+                "numbers are in `results/report.md`):", "", tiers.split("\n\nDeciding numbers")[0], ""]
+    elif claims:
         out += ["The paper's claims as computed by `analysis/claims.py` (report section *The paper's claims, "
                 "decided from the data*):", "", claims, ""]
     regime = section(report, "Where the bifurcation is (`snakemake regime_map`)")
@@ -65,10 +79,12 @@ def block(df, report):
 def update(readme, results):
     df = pd.read_csv(os.path.join(results, "tables", "mean_velocity.csv"))
     report = open(os.path.join(results, "report.md")).read()
+    res_csv = os.path.join(results, "tables", "resolved.csv")
+    resolved = pd.read_csv(res_csv) if os.path.exists(res_csv) else None
     text = open(readme).read()
     if BEGIN not in text or END not in text:
         raise SystemExit(f"{readme}: markers {BEGIN!r} ... {END!r} not found")
-    new = text[:text.index(BEGIN)] + block(df, report) + text[text.index(END) + len(END):]
+    new = text[:text.index(BEGIN)] + block(df, report, resolved) + text[text.index(END) + len(END):]
     tmp = readme + ".tmp"
     with open(tmp, "w") as fh:
         fh.write(new)

@@ -244,6 +244,10 @@ def write(table_csv, figure_names, out_path, verification_paths=None, stimulus_c
              "`stat_error_u_star` (the 95 % batch-means half-width `ci95_u_star`, or for a periodic run the "
              "periodicity residual `residual_u_star`).", ""]
     lines += claims_section(df)
+    first = [p for p in sections if os.path.basename(p) == "resolved.md"]   # the resolved tier: beside the claims
+    for path in first:
+        lines += [open(path).read().strip(), ""]
+    sections = [p for p in sections if p not in first]
     if "pump_schematic" in figure_names:
         lines += ["### The mechanism the claims are about, drawn from the runs", "",
                   "The paper's schematic (Fig. electro_schematic: the tube at rest, the pacemaker firing, the action "

@@ -100,6 +100,25 @@ STUDY = {
         "keep_last": Spec("number", 1.0, "time window kept (1.0: the last beat at f = 1)", **POSITIVE),
         "movie_format": Spec("string", "gif", "format of `snakemake movies` (mp4 needs the extra `movie`)",
                              choices=["gif", "mp4"])},
+    "resolved": {
+        "D": Spec("list", [0.1, 1.0, 10.0, 100.0], "FHN diffusivities of the resolved tier (`snakemake resolved`)",
+                  **POSITIVE),
+        "Wo": Spec("list", [0.1, 0.3, 0.8, 1.0, 3.0], "Womersley numbers of the tier (Wo <= 3: periodic flows; Wo >= 10 "
+                   "is chaotic and is not refined here)", **POSITIVE),
+        "stiffness": Spec("number", 1.0, "stiffness multiplier of the tier", **POSITIVE),
+        "n": Spec("list", [128, 256], "grid sizes of every point: at least two, increasing, a geometric ladder "
+                  "(cells across the tube d/h = 0.1 n at the default geometry)", lo=16),
+        "fine": Spec("records", [{"D": 0.1, "Wo": 1.0}, {"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 3.0},
+                                 {"D": 100.0, "Wo": 3.0}],
+                     "points refined one level further (the next N of the ladder): the ones the claims hinge on",
+                     fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
+                             "Wo": Spec("number", None, "Womersley number", **POSITIVE)}, required=("D", "Wo")),
+        "height": Spec("number_or_auto", 0.625, "grid.height of the tier's runs (box side in y; auto: square). 0.625 "
+                       "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image", **POSITIVE),
+        "beats": Spec("number", 3.0, "fixed number of beats of every tier run; the mean is over the last one and "
+                      "its change from the one before is the statistical error", **POSITIVE),
+        "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
+                        lo=1)},
     "report": {"verification": Spec("bool", True, "include the convergence and stability sections (runs those "
                                     "targets)")},
 }
@@ -115,11 +134,53 @@ def resolve_study(raw):
         unknown = set(ov["match"]) - set(AXES)
         if unknown:
             errors.append(f"overrides[{i}].match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
+    errors += ladder_errors(cfg["resolved"])
     if not errors:
-        errors += point_errors(cfg)
+        errors += point_errors(cfg) + resolved_errors(cfg)
     if errors:
         raise ConfigError(errors)
     return cfg
+
+
+def ladder_errors(res):
+    """The tier's grid sizes: at least two, strictly increasing, one ratio between neighbours."""
+    n = [int(x) for x in res["n"]]
+    if len(n) < 2:
+        return [f"resolved.n: needs at least two grid sizes for a per-point estimate (got {n})"]
+    if any(b <= a for a, b in zip(n, n[1:])):
+        return [f"resolved.n: must be strictly increasing (got {n})"]
+    if len({b / a for a, b in zip(n, n[1:])}) > 1:
+        return [f"resolved.n: must be a geometric ladder, one ratio between neighbours (got {n})"]
+    return []
+
+
+def resolved_levels(res):
+    """{(D, Wo): [n, ...]} of the tier: every point on resolved.n, the `fine` points one level further."""
+    n = [int(x) for x in res["n"]]
+    nxt = n[-1] * n[-1] // n[-2]
+    fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
+    pts = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]} | fine
+    return {k: n + ([nxt] if k in fine else []) for k in sorted(pts)}
+
+
+def resolved_keys(res, n):
+    """Solver keys of a tier run at grid size n (on top of the point's study config)."""
+    beats = float(res["beats"])
+    return {"grid.n": int(n), "grid.height": res["height"], "time.t_end": beats,
+            "scene.beats.min": int(-(-beats // 1)), "scene.beats.average": 1}
+
+
+def resolved_errors(cfg, limit=10):
+    """Resolve every run of the tier once (a fitted box that cuts the structure fails here, named)."""
+    bad = []
+    res = cfg["resolved"]
+    for (D, Wo), ns in resolved_levels(res).items():
+        for n in ns:
+            try:
+                resolve(run_config(cfg, D, Wo, res["stiffness"], resolved_keys(res, n), variant="resolved"))
+            except ConfigError as e:
+                bad.append(f"resolved (height {res['height']}): point D={D}, Wo={Wo}, n={n}: " + "; ".join(e.errors))
+    return bad[:limit]
 
 
 def point_errors(cfg, limit=10):

@@ -40,3 +40,10 @@ stability:                      # two cases: one runs, one (Wo = 2000 > 1000) mu
   bisection_D: 100.0
   membrane: {n: [32], layout: [staggered]}
 report: {verification: true}
+resolved:                       # the resolved tier on a tiny ladder: two points, one refined once more
+  D: [0.1, 100.0]
+  Wo: [1.0]
+  n: [48, 96]
+  fine: [{D: 100.0, Wo: 1.0}]
+  height: 0.625
+  beats: 0.05

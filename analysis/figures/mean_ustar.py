@@ -136,3 +136,33 @@ def vs_wo(csv, outputs, D_values=None):
     ax.set_xscale("log")
     _legend(ax, drawn, marks)
     return _finish(ax, fig, "Womersley number Wo", caption(has_errors), outputs)
+
+
+def vs_wo_tiers(default_csv, resolved_csv, outputs):
+    """Mean U* against Wo per D, the default tier (dots, thin) beside the resolved tier (squares, thick; each
+    point's own levels), so a reader sees which branch the resolution moved. Returns the (closed) figure."""
+    df, has_errors = table(default_csv)
+    df = df[(df.stiffness == 1.0) & (df.variant == "base")]
+    res = pd.read_csv(resolved_csv)
+    D_values = sorted(res.D.unique())
+    fig, axes = subplots(1, len(D_values), figsize=(3.0 * len(D_values), 3.4), sharey=True, squeeze=False)
+    for k, (ax, D) in enumerate(zip(axes[0], D_values)):
+        d, r = df[df.D == D].sort_values("Wo"), res[res.D == D].sort_values("Wo")
+        d = d[d.Wo <= r.Wo.max() * 1.01] if len(r) else d
+        eb = ax.errorbar(d.Wo, d.mean_u_star, yerr=d.error_u_star if has_errors else None, fmt="o-", ms=3, lw=0.8,
+                         capsize=2, color="0.55", label=f"default tier (N = {','.join(map(str, sorted(set(d.N))))})")
+        eb.lines[0].set_gid("default")
+        eb = ax.errorbar(r.Wo * 1.06, r.mean_u_star, yerr=r.error_u_star, fmt="s-", ms=4, lw=1.4, capsize=2,
+                         color=f"C{k}", label="resolved tier (own levels)")
+        eb.lines[0].set_gid("resolved")
+        ax.set_xscale("log")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"D = {D:g}", fontsize=8)
+        ax.set_xlabel("Wo")
+        ax.legend(fontsize=6)
+    axes[0][0].set_ylabel("time-averaged " + USTAR)
+    fig.suptitle("resolved value: Richardson from the point's finest three levels where a coarser estimate "
+                 "confirms it, else its finest level ± the last difference", fontsize=7)
+    fig.tight_layout()
+    save(fig, outputs)
+    return fig

@@ -164,3 +164,25 @@ def test_smoke_regime_map_target_and_its_report_section(smoke):
     p = smk("--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     assert "## Where the bifurcation is" in (res / "report.md").read_text()
+
+
+def test_smoke_resolved_target_and_its_report_section(smoke):
+    """`snakemake resolved`: each point on its own ladder in the fitted box (ny = 0.625 n), the per-point table,
+    the tier section with the claims at both tiers and the comparison figure; the next `snakemake` puts the
+    section into the report beside the claims."""
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    p = smk("resolved", "--cores", "2", "-d", str(smoke), *cfg)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    res = smoke / "results"
+    t = pd.read_csv(res / "tables" / "resolved.csv")
+    assert sorted(t.D) == [0.1, 100.0] and list(t.levels.sort_values()) == ["48/96", "48/96/192"]
+    assert np.isfinite(t.mean_u_star).all() and (t.error_u_star >= t.resolution_error).all()
+    with xr.open_dataset(res / "resolved" / "runs" / "D~100.0_Wo~1.0_n~192.nc") as ds:
+        assert ds.attrs["box_height"] == 0.625 and ds.sizes.get("y", 120) == 120
+    section = (res / "resolved.md").read_text()
+    assert "### The claims at both tiers" in section and "resolved Wo <= 3" in section
+    assert (res / "figures" / "mean_ustar_vs_wo_resolved.png").stat().st_size > 1000
+    p = smk("--cores", "2", "-d", str(smoke), *cfg)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    report = (res / "report.md").read_text()
+    assert report.index("## The resolved tier") > report.index("## The paper's claims")

@@ -5,7 +5,7 @@ import os
 import pandas as pd
 from snakemake.utils import Paramspace
 
-from analysis.cost import request_minutes
+from analysis.cost import estimate_seconds, memory_mb, request_minutes
 from analysis.grid import fmt, run_config, sweep_table, variant_table
 from analysis.stability import rubber_band
 from analysis.study import default_n, resolve_study

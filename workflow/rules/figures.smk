@@ -154,6 +154,7 @@ rule report:
         stimulus="results/tables/stimulus.csv",
         figures=FIGURES,
         regime_map=lambda wc: existing("results/regime_map.md"),
+        resolved=lambda wc: existing("results/resolved.md"),
         fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
         verification=VERIFICATION_FOR_REPORT,
     output:

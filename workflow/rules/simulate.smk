@@ -13,7 +13,8 @@ rule simulate:
     threads: 1
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
-        mem_mb=2000,
+        est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness)),
+        mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness)),
     group:
         "simulate"
     conda:
@@ -34,7 +35,8 @@ rule simulate_variant:
     threads: 1
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
-        mem_mb=2000,
+        est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
+        mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
     group:
         "simulate"
     conda:

@@ -36,6 +36,11 @@ FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" f
              for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
 
 
+def conv_config(wc):
+    return run_config(config, wc.D, wc.Wo, 1.0, {"grid.n": int(wc.n), "time.dt_scale": float(wc.dts),
+                                                 **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
+
+
 rule convergence:
     input:
         CONV_OUT,
@@ -78,13 +83,12 @@ rule convergence_run:
         n=r"\d+",
         dts=FLOAT,
     params:
-        solver=lambda wc: run_config(config, wc.D, wc.Wo, 1.0, {
-            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]}),
+        solver=conv_config,
     threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
     resources:
-        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, 1.0, {
-            "grid.n": int(wc.n), "time.dt_scale": float(wc.dts), **CONV_CASES[(wc.D, wc.Wo)]["keys"]})),
-        mem_mb=3000,
+        runtime=lambda wc: request_minutes(conv_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(conv_config(wc)),
+        mem_mb=lambda wc: memory_mb(conv_config(wc)),
     conda:
         "../envs/heartpump.yaml"
     script:

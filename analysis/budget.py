@@ -1,0 +1,67 @@
+"""What a target costs before anything runs: the estimated core-hours of any Snakemake target and config.
+
+    python -m analysis.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending]
+
+Snakemake plans the target (a dry run, `--forceall` unless --pending: the whole target as from a clean clone),
+every racetrack run job carries the cost model's estimate as its resource `est_core_s` (analysis/cost.py: the
+measured seconds per beat at its N, scaled by its cells, × the beats it is expected to take), and this sums
+them. Other jobs (tables, figures, FHN cables, stability probes) are counted with their runtime request as an
+upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound."""
+import argparse
+import re
+import subprocess
+import sys
+
+import pandas as pd
+
+JOB = re.compile(r"^\s*rule (\w+):\s*$")
+RESOURCES = re.compile(r"^\s*resources: (.*)$")
+
+
+def plan(target, configfile=None, pending=False, snakefile=None):
+    """[(rule, resources dict)] of the jobs a dry run of `target` plans."""
+    cmd = [sys.executable, "-m", "snakemake", target, "-n", "--cores", "2"] + ([] if pending else ["--forceall"])
+    cmd += ["--configfile", configfile] if configfile else []
+    cmd += ["--snakefile", snakefile] if snakefile else []
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"snakemake {target} -n failed:\n{out.stderr[-2000:]}")
+    jobs, rule = [], None
+    for line in (out.stdout + out.stderr).splitlines():
+        m = JOB.match(line)
+        if m:
+            rule = m.group(1)
+            continue
+        m = RESOURCES.match(line)
+        if m and rule:
+            res = dict(kv.split("=", 1) for kv in m.group(1).split(", ") if "=" in kv)
+            jobs.append((rule, res))
+            rule = None
+    return jobs
+
+
+def summarise(target, jobs, cores, configfile=None):
+    costed = [(r, float(res["est_core_s"])) for r, res in jobs if "est_core_s" in res]
+    other = [(r, float(res.get("runtime", 0))) for r, res in jobs if "est_core_s" not in res]
+    core_s = sum(s for _, s in costed)
+    longest = max((s for _, s in costed), default=0.0)
+    return {"target": target, "config": configfile or "config/config.yaml", "jobs": len(jobs),
+            "runs costed": len(costed), "core-hours": round(core_s / 3600, 2),
+            f"wall h on {cores} cores": round(max(core_s / cores, longest) / 3600, 2),
+            "longest run h": round(longest / 3600, 2),
+            "other jobs (request ≤ min)": f"{len(other)} (≤ {sum(m for _, m in other):.0f})"}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("targets", nargs="*", default=["all"])
+    ap.add_argument("--configfile", default=None)
+    ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--pending", action="store_true", help="only the jobs not yet done (no --forceall)")
+    a = ap.parse_args(argv)
+    rows = [summarise(t, plan(t, a.configfile, a.pending), a.cores, a.configfile) for t in a.targets]
+    print(pd.DataFrame(rows).to_markdown(index=False))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,125 @@
+"""The resolved tier: the per-point rule (each branch on synthetic sequences), its config refusals, the verdict
+comparison between tiers, and the cost model's cells and beats."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import cost, resolved
+from analysis.study import resolve_study, resolved_levels
+from solver.config import ConfigError
+
+NS = [128, 256, 512, 1024]
+
+
+def first_order(limit, c, ns):
+    return [limit + c / n for n in ns]
+
+
+def test_richardson_branch_on_a_first_order_sequence_with_four_levels():
+    e = resolved.estimate(NS, first_order(0.1, 5.0, NS), stat_error=0.001)
+    assert e["branch"] == resolved.RICHARDSON and e["order"] == pytest.approx(1.0, abs=1e-9)
+    assert e["value"] == pytest.approx(0.1, abs=1e-12)
+    assert e["resolution_error"] == pytest.approx(1.25 * 5.0 / 1024, rel=1e-9)
+    assert e["error"] == pytest.approx(e["resolution_error"] + 0.001)
+
+
+def test_richardson_branch_with_three_levels_checked_at_the_formal_order():
+    ns = NS[:3]
+    e = resolved.estimate(ns, [0.2 + 3.0 / n**1.5 for n in ns])         # order 1.5: inside the p = 1 band
+    assert e["branch"] == resolved.RICHARDSON and e["order"] == pytest.approx(1.5, abs=1e-9)
+    assert e["value"] == pytest.approx(0.2, abs=1e-12)
+
+
+def test_finest_branch_when_not_monotone():
+    m = [0.128, 0.130, 0.116]
+    e = resolved.estimate(NS[:3], m, 0.01)
+    assert e["branch"] == resolved.FINEST and e["value"] == 0.116
+    assert e["resolution_error"] == pytest.approx(0.014) and e["error"] == pytest.approx(0.024)
+
+
+def test_finest_branch_with_two_levels():
+    e = resolved.estimate([128, 256], [-0.057, -0.021])
+    assert e["branch"] == resolved.FINEST and e["value"] == -0.021 and e["resolution_error"] == pytest.approx(0.036)
+
+
+def test_finest_branch_when_the_unused_level_falls_outside_the_coarser_band():
+    # the three coarse levels converge at order 1 towards 0.0; the finest jumps far beyond that estimate's band
+    m = first_order(0.0, 5.0, NS[:3]) + [-0.05]
+    e = resolved.estimate(NS, m)
+    assert np.isfinite(e["check_value"]) and abs(m[-1] - e["check_value"]) > e["check_band"]
+    assert e["branch"] == resolved.FINEST and e["value"] == -0.05
+
+
+def test_finest_branch_when_the_order_is_implausible():
+    m = [1.0, 0.5, 0.5 - 0.5 / 2**6]               # ratio 64: order 6 > MAX_ORDER
+    assert resolved.estimate(NS[:3], m)["branch"] == resolved.FINEST
+
+
+def test_ladder_must_be_geometric():
+    with pytest.raises(ValueError, match="geometric"):
+        resolved.estimate([128, 256, 384], [0.1, 0.2, 0.3])
+
+
+BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
+        "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}}}
+
+
+def errors(resolved_cfg):
+    with pytest.raises(ConfigError) as e:
+        resolve_study({**BASE, "resolved": resolved_cfg})
+    return "\n".join(e.value.errors)
+
+
+def test_bad_tier_configs_are_refused_naming_the_key():
+    assert "resolved.n: needs at least two grid sizes" in errors({"n": [128]})
+    assert "resolved.n: must be strictly increasing" in errors({"n": [256, 128]})
+    assert "resolved.n: must be a geometric ladder" in errors({"n": [64, 128, 192]})
+    msg = errors({"height": 0.5})                                       # 0.45 of structure + 0.1 clearance
+    assert "resolved (height 0.5)" in msg and "grid.height" in msg
+
+
+def test_levels_add_the_next_rung_to_fine_points():
+    cfg = resolve_study(BASE)["resolved"]
+    lv = resolved_levels(cfg)
+    assert lv[(0.1, 0.3)] == [128, 256] and lv[(0.1, 1.0)] == [128, 256, 512]
+    assert len(lv) == len(cfg["D"]) * len(cfg["Wo"])
+
+
+def test_claim_verdicts_change_when_the_resolved_values_separate():
+    rows = lambda vals, err: pd.DataFrame([{"D": D, "Wo": 1.0, "stiffness": 1.0, "N": 128, "mean_u_star": v,
+                                            "error_u_star": err, "variant": "base"} for D, v in vals.items()])
+    default = rows({0.1: -0.05, 100.0: 0.13}, 0.07)      # |U*(0.1)| vs 0.25 |U*(100)|: within errors
+    tier = rows({0.1: 0.005, 100.0: 0.12}, 0.005)         # decided: little flow at D = 0.1
+    v = resolved.verdicts(default, tier)
+    b = v.set_index("claim").loc["b"]
+    assert b["default Wo <= 3"] == "unresolved" and b["resolved Wo <= 3"] == "supported" and b.changed
+    assert "b (unresolved -> supported" in resolved.changed_sentence(v)
+
+
+def test_cost_scales_with_cells_and_expected_beats():
+    toy = {128: 4.0, 256: 32.0}
+    fitted = {"grid": {"n": 256, "height": 0.625}, "time": {"t_end": 3.0},
+              "scene": {"beats": {"min": 3}}}
+    assert cost.cells(fitted) == (256, 160)
+    assert cost.beat_seconds(fitted, toy) == pytest.approx(32.0 * 160 / 256)
+    assert cost.estimate_seconds(fitted, toy) - 60 in (0, 1)                 # whole seconds, rounded up
+    periodic = {"grid": {"n": 128}, "time": {"t_end": 21.0}, "scene": {"beats": {"min": 4}}}
+    assert cost.expected_beats(periodic) == pytest.approx(4 + cost.EXTRA_BEATS)
+    batch = {"grid": {"n": 128}, "time": {"t_end": 21.0}, "scene": {"beats": {"min": 21, "statistics": "batch"}}}
+    assert cost.estimate_seconds(batch, toy) - 84 in (0, 1)
+    assert cost.memory_mb(fitted) > cost.memory_mb({"grid": {"n": 128}})
+
+
+def test_a_regime_split_leaves_the_other_regimes_figures_out_of_a_claim():
+    rows = [{"D": D, "Wo": Wo, "stiffness": 1.0, "N": 128, "mean_u_star": 0.1, "error_u_star": 0.01,
+             "backflow_fraction": 0.3, "variant": "base"} for D in (10.0, 100.0) for Wo in (0.1, 1.0, 10.0)]
+    df = pd.DataFrame(rows)
+    from analysis import claims
+    g = lambda t: claims.evaluate(t).set_index("claim").loc["g-remains"]
+    assert g(df).verdict == "supported"
+    low = g(df[df.Wo <= 3])
+    assert low.verdict == "supported" and "Wo=10" not in low.deciding           # out of the regime: left out
+    assert g(df[df.Wo != 0.1].assign()).verdict == "supported"                  # 0.1 below the span: left out
+    assert g(df[(df.Wo != 1.0) & ~((df.Wo == 10.0) & (df.D == 100.0))]).verdict == "unresolved"   # inside: open

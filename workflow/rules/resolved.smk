@@ -1,0 +1,67 @@
+# The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, a resolved
+# value per point from its own levels (analysis/resolved.py), the claims decided from them beside the default tier.
+from analysis.study import resolved_keys, resolved_levels
+
+RES = config["resolved"]
+RES_LEVELS = resolved_levels(RES)
+RES_RUNS = [f"results/resolved/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}.nc" for (D, Wo), ns in RES_LEVELS.items()
+            for n in ns]
+# square-box runs at the same N and beats (the convergence runs, 3 beats): the fitted box is checked against them
+RES_SQUARE = [f"results/convergence/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}_dts~{fmt(1.0)}.nc"
+              for (D, Wo), ns in RES_LEVELS.items() for n in ns]
+RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
+
+
+def res_config(wc):
+    return run_config(config, wc.D, wc.Wo, RES["stiffness"], resolved_keys(RES, int(wc.n)), variant="resolved")
+
+
+rule resolved:
+    input:
+        RES_OUT,
+
+
+rule resolved_run:
+    output:
+        "results/resolved/runs/D~{D}_Wo~{Wo}_n~{n}.nc",
+    log:
+        "results/logs/resolved/D~{D}_Wo~{Wo}_n~{n}.log",
+    benchmark:
+        "results/benchmarks/resolved/D~{D}_Wo~{Wo}_n~{n}.tsv"
+    wildcard_constraints:
+        n=r"\d+",
+    params:
+        solver=res_config,
+    threads: RES["threads"]
+    resources:
+        runtime=lambda wc: request_minutes(res_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(res_config(wc)),
+        mem_mb=lambda wc: memory_mb(res_config(wc)),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
+rule resolved_table:
+    input:
+        runs=RES_RUNS,
+        default="results/tables/mean_velocity.csv",
+        square=lambda wc: existing(*RES_SQUARE),
+        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "claims.py")],
+    output:
+        table="results/tables/resolved.csv",
+        section="results/resolved.md",
+        figure=figure_files("mean_ustar_vs_wo_resolved"),
+    log:
+        "results/logs/resolved/table.log",
+    params:
+        config=RES,
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=4000,
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/resolved.py"
