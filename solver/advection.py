@@ -83,18 +83,18 @@ def _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, im, ip):
 
 @njit(cache=True, fastmath=True, nogil=True)
 def advection_rhs(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, mode, consume, j0, j1):
-    """Collocated: N with centred D⁰ (periodic); rowmax[j] = max |u| of both components on row j (NaN if the
+    """Collocated: N with centred D⁰ (periodic in x and y: u is (ny, nx)); rowmax[j] = max |u| of both components on row j (NaN if the
     row is not finite, abs_max_row)."""
-    n = u.shape[0]
+    ny, nx = u.shape
     c = 0.5 / (2.0 * h)
     for j in range(j0, j1):
-        jm = j - 1 if j > 0 else n - 1
-        jp = j + 1 if j < n - 1 else 0
+        jm = j - 1 if j > 0 else ny - 1
+        jp = j + 1 if j < ny - 1 else 0
         u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
-        for i in range(1, n - 1):
+        for i in range(1, nx - 1):
             _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, i, i - 1, i + 1)
-        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, n - 1, 1)
-        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, n - 1, n - 2, 0)
+        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, 0, nx - 1, 1)
+        _adv(u0, uN, uS, v0, vN, vS, rxj, ryj, c, nx - 1, nx - 2, 0)
         _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
         rowmax[j] = abs_max_row(u0, v0)
 
@@ -122,27 +122,27 @@ def _adv_mac(uc, ue, uw, un, us, vc, vn, vs, ve, vw, vse, unw, c2, c1):
 
 @njit(cache=True, fastmath=True, nogil=True)
 def advection_rhs_mac(u, v, fx, fy, inv_rho, has_force, rx, ry, h, rowmax, k1, k2, mode, consume, j0, j1):
-    """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h); second-order averages.
+    """MAC (staggered) grid: u[j, i] at ((i+½)h, jh), v[j, i] at (ih, (j+½)h), arrays (ny, nx); second-order averages.
     Row views, the periodic columns apart, the mode and force and the max in their own passes."""
-    n = u.shape[0]
+    ny, nx = u.shape
     c2 = 0.5 / (2.0 * h)
     c1 = 0.5 / h
     for j in range(j0, j1):
-        jm = j - 1 if j > 0 else n - 1
-        jp = j + 1 if j < n - 1 else 0
+        jm = j - 1 if j > 0 else ny - 1
+        jp = j + 1 if j < ny - 1 else 0
         u0, uN, uS, v0, vN, vS, rxj, ryj = u[j], u[jp], u[jm], v[j], v[jp], v[jm], rx[j], ry[j]
-        for i in range(1, n - 1):
-            nx, ny = _adv_mac(u0[i], u0[i + 1], u0[i - 1], uN[i], uS[i], v0[i], vN[i], vS[i], v0[i + 1],
+        for i in range(1, nx - 1):
+            gx, gy = _adv_mac(u0[i], u0[i + 1], u0[i - 1], uN[i], uS[i], v0[i], vN[i], vS[i], v0[i + 1],
                               v0[i - 1], vS[i + 1], uN[i - 1], c2, c1)
-            rxj[i] = -nx
-            ryj[i] = -ny
-        for i in (0, n - 1):
-            ip = i + 1 if i < n - 1 else 0
-            im = i - 1 if i > 0 else n - 1
-            nx, ny = _adv_mac(u0[i], u0[ip], u0[im], uN[i], uS[i], v0[i], vN[i], vS[i], v0[ip], v0[im],
+            rxj[i] = -gx
+            ryj[i] = -gy
+        for i in (0, nx - 1):
+            ip = i + 1 if i < nx - 1 else 0
+            im = i - 1 if i > 0 else nx - 1
+            gx, gy = _adv_mac(u0[i], u0[ip], u0[im], uN[i], uS[i], v0[i], vN[i], vS[i], v0[ip], v0[im],
                               vS[ip], uN[im], c2, c1)
-            rxj[i] = -nx
-            ryj[i] = -ny
+            rxj[i] = -gx
+            ryj[i] = -gy
         _finish(rxj, ryj, fx, fy, inv_rho, has_force, k1, k2, mode, consume, j)
         rowmax[j] = abs_max_row(u0, v0)
 

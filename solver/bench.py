@@ -70,7 +70,7 @@ def fft_time(fluid, repeats=50):
     """Median seconds of the 8 real FFTs of one midpoint step (4 r2c + 4 c2r), each plan execution timed alone,
     on the fluid's own plans and buffers (`fluid.plans`: real -> spec forward, spec -> u_half inverse). Between
     steps only scratch is touched: the FFT buffers and u_half, which every step rewrites before reading."""
-    plans, scale = fluid.plans, 1.0 / fluid.grid.n ** 2
+    plans, scale = fluid.plans, 1.0 / fluid.grid.cells
     samples = []
     for _ in range(repeats):
         total = 0.0

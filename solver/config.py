@@ -4,14 +4,19 @@ from collections.abc import Hashable
 
 import yaml
 
+from .grid import fft_friendly, nearest_fft_heights, y_cells
 from .scenes import SCENES
 from .schema import ConfigError, Spec, _Bad, defaults, validate_tree  # noqa: F401 (re-exported)
 
 
 COMMON = {
     "grid": {
-        "n": Spec("integer", 128, "grid points per side (N×N periodic grid)", lo=8, hi=4096),
-        "length": Spec("number", 1.0, "side of the periodic square box", lo=0, lo_open=True, units="L"),
+        "n": Spec("integer", 128, "grid points per side in x (N×N periodic grid; N × height/h with grid.height)", lo=8, hi=4096),
+        "length": Spec("number", 1.0, "side of the periodic box in x (and in y when grid.height is auto); h = "
+                       "length/n", lo=0, lo_open=True, units="L"),
+        "height": Spec("number_or_auto", "auto", "side of the periodic box in y; auto = grid.length (square). The y "
+                       "cell count is height/h with h = length/n; it must be a whole number with prime factors 2, 3, "
+                       "5, 7 only (fast FFTs)", lo=0, lo_open=True, units="L"),
         "layout": Spec("string", "staggered", "velocity layout: staggered MAC grid or collocated (Peskin 2002)",
                        choices=["staggered", "collocated"]),
         "threads": Spec("integer", 1, "threads of one run: FFTW plans and the numba grid loops (the workflow "
@@ -23,7 +28,7 @@ COMMON = {
                    lo=0, lo_open=True, units="M T-1"),
         "kernel": Spec("string", "cosine", "regularised delta kernel", choices=["cosine", "peskin4"]),
         "mean_mode": Spec("string", "free", "k = 0 (box-mean) Fourier mode of the velocity: free = the net "
-                          "Lagrangian force accelerates the box mean, dū/dt = ΣF/(ρ L²); zero = the k = 0 mode "
+                          "Lagrangian force accelerates the box mean, dū/dt = ΣF/(ρ Lx Ly); zero = the k = 0 mode "
                           "of the force is removed every step, the box mean keeps its initial value",
                           choices=["free", "zero"]),
     },
@@ -61,6 +66,26 @@ COMMON = {
 }
 
 
+def check_grid(g):
+    """grid.height: a whole number ny of cells h = length/n, with prime factors 2, 3, 5, 7 only."""
+    if g["height"] == "auto":
+        return []
+    n, L, H = g["n"], g["length"], g["height"]
+    h = L / n
+    ny, exact = y_cells(n, L, H)
+    below, above = nearest_fft_heights(n, L, H)
+    near = (f"{below:.10g} or {above:.10g}" if below is not None else f"{above:.10g}")
+    if not exact:
+        return [f"grid.height: height/h = {H / h:.6g} is not a whole number of cells (h = grid.length/grid.n = "
+                f"{h:.6g}); nearest valid heights: {near}"]
+    if not fft_friendly(ny):
+        return [f"grid.height: {ny} cells in y (height/h) has a prime factor above 7 (slow FFTs); nearest "
+                f"FFT-friendly heights: {near}"]
+    if ny < 8:
+        return [f"grid.height: {ny} cells in y (height/h); at least 8 are needed (height >= {8 * h:.6g})"]
+    return []
+
+
 def resolve(raw):
     """Validated, default-filled config dict, or ConfigError naming every bad key."""
     errors = []
@@ -76,6 +101,8 @@ def resolve(raw):
     tree = dict(COMMON)
     tree["scene"] = dict(module.SCHEMA, type=Spec("string", stype, "scene", choices=sorted(SCENES)))
     cfg = validate_tree(tree, raw, "", errors)
+    if not errors:
+        errors.extend(check_grid(cfg["grid"]))
     if not errors and hasattr(module, "check"):
         errors.extend(module.check(cfg))
     if errors:

@@ -70,36 +70,36 @@ def _wrap(i, n):
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _gather(f, sx, sy, kid, n):
-    """Σ f φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic."""
+def _gather(f, sx, sy, kid, nx, ny):
+    """Σ f φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic in x (nx) and y (ny)."""
     i0, a0, a1, a2, a3 = _w4(sx, kid)
     j0, b0, b1, b2, b3 = _w4(sy, kid)
-    i0 = _wrap(i0, n)
-    j0 = _wrap(j0, n)
-    if i0 <= n - 4 and j0 <= n - 4:
+    i0 = _wrap(i0, nx)
+    j0 = _wrap(j0, ny)
+    if i0 <= nx - 4 and j0 <= ny - 4:
         acc = 0.0
         for m in range(4):
             j = j0 + m
             bm = b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3))
             acc += bm * (a0 * f[j, i0] + a1 * f[j, i0 + 1] + a2 * f[j, i0 + 2] + a3 * f[j, i0 + 3])
         return acc
-    i1, i2, i3 = (i0 + 1) % n, (i0 + 2) % n, (i0 + 3) % n
+    i1, i2, i3 = (i0 + 1) % nx, (i0 + 2) % nx, (i0 + 3) % nx
     acc = 0.0
     for m in range(4):
-        r = f[(j0 + m) % n]
+        r = f[(j0 + m) % ny]
         bm = b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3))
         acc += bm * (a0 * r[i0] + a1 * r[i1] + a2 * r[i2] + a3 * r[i3])
     return acc
 
 
 @njit(cache=True, fastmath=True, inline="always")
-def _scatter(f, sx, sy, g, kid, n):
-    """f += g φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic."""
+def _scatter(f, sx, sy, g, kid, nx, ny):
+    """f += g φ(x)φ(y) over the 4×4 stencil of (sx, sy) (grid units), periodic in x (nx) and y (ny)."""
     i0, a0, a1, a2, a3 = _w4(sx, kid)
     j0, b0, b1, b2, b3 = _w4(sy, kid)
-    i0 = _wrap(i0, n)
-    j0 = _wrap(j0, n)
-    if i0 <= n - 4 and j0 <= n - 4:
+    i0 = _wrap(i0, nx)
+    j0 = _wrap(j0, ny)
+    if i0 <= nx - 4 and j0 <= ny - 4:
         for m in range(4):
             r = f[j0 + m]
             gm = g * (b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3)))
@@ -108,9 +108,9 @@ def _scatter(f, sx, sy, g, kid, n):
             r[i0 + 2] += gm * a2
             r[i0 + 3] += gm * a3
         return
-    i1, i2, i3 = (i0 + 1) % n, (i0 + 2) % n, (i0 + 3) % n
+    i1, i2, i3 = (i0 + 1) % nx, (i0 + 2) % nx, (i0 + 3) % nx
     for m in range(4):
-        r = f[(j0 + m) % n]
+        r = f[(j0 + m) % ny]
         gm = g * (b0 if m == 0 else (b1 if m == 1 else (b2 if m == 2 else b3)))
         r[i0] += gm * a0
         r[i1] += gm * a1
@@ -122,20 +122,20 @@ def _scatter(f, sx, sy, g, kid, n):
 def spread(X, F, fx, fy, h, kid, off):
     """fx, fy += Σ_k F_k δ_h(x − X_k) (adds; caller zeroes). off[c] = (x, y) offset (units of h) of the
     nodes of component c (zero on a collocated grid, (½, 0) and (0, ½) on a MAC grid)."""
-    n = fx.shape[0]
+    ny, nx = fx.shape
     inv_h, inv_h2 = 1.0 / h, 1.0 / (h * h)
     for k in range(X.shape[0]):
         x, y = X[k, 0] * inv_h, X[k, 1] * inv_h
-        _scatter(fx, x - off[0, 0], y - off[0, 1], F[k, 0] * inv_h2, kid, n)
-        _scatter(fy, x - off[1, 0], y - off[1, 1], F[k, 1] * inv_h2, kid, n)
+        _scatter(fx, x - off[0, 0], y - off[0, 1], F[k, 0] * inv_h2, kid, nx, ny)
+        _scatter(fy, x - off[1, 0], y - off[1, 1], F[k, 1] * inv_h2, kid, nx, ny)
 
 
 @njit(cache=True, fastmath=True)
 def interpolate(u, v, X, U, kid, h, off):
     """U_k = Σ_x (u, v)(x) φ φ (the h² of the quadrature cancels the 1/h² of δ_h); offsets as in spread."""
-    n = u.shape[0]
+    ny, nx = u.shape
     inv_h = 1.0 / h
     for k in range(X.shape[0]):
         x, y = X[k, 0] * inv_h, X[k, 1] * inv_h
-        U[k, 0] = _gather(u, x - off[0, 0], y - off[0, 1], kid, n)
-        U[k, 1] = _gather(v, x - off[1, 0], y - off[1, 1], kid, n)
+        U[k, 0] = _gather(u, x - off[0, 0], y - off[0, 1], kid, nx, ny)
+        U[k, 1] = _gather(v, x - off[1, 0], y - off[1, 1], kid, nx, ny)

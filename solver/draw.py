@@ -5,6 +5,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from .model import box_lengths  # noqa: E402
 from .scenes.racetrack import build_structure  # noqa: E402
 
 COLOURS = {"rigid_outer": "k", "rigid_inner": "k", "flexible_outer": "r", "flexible_inner": "r",
@@ -25,9 +26,9 @@ def draw(cfg, out):
                        "pericardium": "pericardium (target points)"}.get(name))
     ax.plot(geo.section[:, 0], geo.section[:, 1], "g-", lw=2, label="measuring cross-section", zorder=3)
     ax.plot([], [], color="0.6", lw=0.8, label="muscle springs")
-    L = cfg["grid"]["length"]
-    ax.set_xlim(0, L)
-    ax.set_ylim(0, L)
+    Lx, Ly = box_lengths(cfg)
+    ax.set_xlim(0, Lx)
+    ax.set_ylim(0, Ly)
     ax.set_aspect("equal")
     ax.set_xlabel("x / L")
     ax.set_ylabel("y / L")

@@ -63,7 +63,7 @@ class LinearisedIB:
         fl.plans.forward(0)
         fl.plans.forward(1)
         # spectral_half with half_dt = 1 and ν = 0: P[0 + r̂]·scale
-        spectral_half(self.zero, fl._c, fl._c, g.ax, g.ay, fl.inv_d2, self.visc, 1.0, 0, g.n)
+        spectral_half(self.zero, fl._c, fl._c, g.ax, g.ay, fl.inv_d2, self.visc, 1.0, 0, g.ny)
         fl.plans.inverse("u_half", 0)
         fl.plans.inverse("u_half", 1)
         delta.interpolate(fl.u_half[0], fl.u_half[1], self.X0, out, m.kid, g.h, g.offsets)

@@ -11,7 +11,7 @@ from .advection import AB2, AB3, KEEP, PLAIN, advection_rhs, advection_rhs_mac, 
 from .grid import FFTPlans
 
 SCHEMES = {"midpoint": 0, "ab2": 2, "ab3": 3}   # time scheme -> Adams-Bashforth order of N (0: none)
-# k = 0 (box-mean) Fourier mode: `free` lets it evolve with the net force, dū/dt = ΣF/(ρ L²) (+ the mean of N,
+# k = 0 (box-mean) Fourier mode: `free` lets it evolve with the net force, dū/dt = ΣF/(ρ Lx Ly) (+ the mean of N,
 # zero for a discretely divergence-free field); `zero` removes the k = 0 mode of the right-hand side (the net
 # spread force) every step, so the box-mean velocity keeps its initial value
 MEAN_MODES = ("free", "zero")
@@ -92,8 +92,8 @@ class Fluid:
         self._step = Fluid.step_ab if self._order else Fluid.step_midpoint
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
-        self._rowmax = np.zeros(grid.n)
-        self._blocks = np.linspace(0, grid.n, self.threads + 1).astype(int)
+        self._rowmax = np.zeros(grid.ny)           # one entry per row (y)
+        self._blocks = np.linspace(0, grid.ny, self.threads + 1).astype(int)
         self.nu = self.mu / self.rho
         self.u = grid.real_array(2)          # uⁿ (physical)
         self.u_half = grid.real_array(2)     # u½ (physical)
@@ -103,7 +103,7 @@ class Fluid:
         self.ph = grid.spectral_array()
         self.store_pressure = store_pressure
         self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
-        self._scale = 1.0 / grid.n**2
+        self._scale = 1.0 / grid.cells     # 1/(nx·ny): the FFTs are unnormalised
         self._nof = np.zeros((1, 1))
         # AB schemes: two slots of kept −N (the newest in slot _new), _count of them valid, for step _ab_dt
         self._keep = np.stack([grid.real_array(2), grid.real_array(2)]) if self._order else None
@@ -163,7 +163,7 @@ class Fluid:
         """kernel(*args, j0, j1) over all rows, in blocks on the pool when threads > 1."""
         b = self._blocks
         if self._pool is None:
-            kernel(*args, 0, self.grid.n)
+            kernel(*args, 0, self.grid.ny)
             return
         futures = [self._pool.submit(kernel, *args, b[k], b[k + 1]) for k in range(1, self.threads)]
         kernel(*args, b[0], b[1])

@@ -36,49 +36,102 @@ def _save_wisdom():
 LAYOUTS = ("staggered", "collocated")
 
 
-class Grid:
-    """N×N periodic grid of side `length`; nodes at x_i = i·h. Layout 'collocated': u, v, p at the nodes;
-    'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
-    `offsets[c]` = (x, y) offset in units of h of velocity component c."""
+FFT_PRIMES = (2, 3, 5, 7)
 
-    def __init__(self, n, length=1.0, layout="staggered", threads=1):
+
+def fft_friendly(m):
+    """True when the cell count m has no prime factor above 7 (fast FFTW plans)."""
+    m = int(m)
+    if m < 1:
+        return False
+    for p in FFT_PRIMES:
+        while m % p == 0:
+            m //= p
+    return m == 1
+
+
+def y_cells(n, length, height, tol=1e-9):
+    """(ny, exact): the y cell count of a box of `height` at h = length/n, and whether height/h is a whole
+    number within `tol` relative."""
+    r = float(height) * n / float(length)
+    ny = int(round(r))
+    return ny, ny >= 1 and abs(r - ny) <= tol * r
+
+
+def nearest_fft_heights(n, length, height):
+    """(below, above): the FFT-friendly box heights ny·h (h = length/n, ny with prime factors 2, 3, 5, 7 only)
+    nearest to `height` from below (None if there is none) and above (≥ height)."""
+    h = float(length) / n
+    r = float(height) / h
+    lo = int(np.floor(r + 1e-9 * r))
+    hi = max(lo, 1)
+    while hi < r * (1 - 1e-9) or not fft_friendly(hi):
+        hi += 1
+    while lo >= 1 and not fft_friendly(lo):
+        lo -= 1
+    return (lo * h if lo >= 1 else None), hi * h
+
+
+class Grid:
+    """Periodic grid of nx × ny cells of side h = length/n: nx = n cells in x (side length_x = `length`), ny =
+    height/h cells in y (side length_y = `height`; None: the square box, ny = n). Arrays are (ny, nx), row j = y,
+    column i = x; the r2c half-plane is (ny, nx//2 + 1). Nodes at (x_i, y_j) = (i·h, j·h). Layout 'collocated':
+    u, v, p at the nodes; 'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
+    `offsets[c]` = (x, y) offset in units of h of velocity component c. `n` and `length` are the x values."""
+
+    def __init__(self, n, length=1.0, layout="staggered", threads=1, height=None):
         if layout not in LAYOUTS:
             raise ValueError(f"unknown grid layout {layout!r}; choose one of {LAYOUTS}")
         self.layout, self.staggered = layout, layout == "staggered"
         self.threads = int(threads)                # FFTW plans and numba grid loops
         self.offsets = np.array([[0.5, 0.0], [0.0, 0.5]]) if self.staggered else np.zeros((2, 2))
-        self.n = int(n)
-        self.length = float(length)
+        self.n = self.nx = int(n)
+        self.length = self.length_x = float(length)
         self.h = self.length / self.n
-        self.x = np.arange(self.n) * self.h
-        kx = np.arange(self.n // 2 + 1)
-        ky = np.fft.fftfreq(self.n, 1.0 / self.n)
+        if height is None:
+            self.ny, self.length_y = self.nx, self.length
+        else:
+            ny, exact = y_cells(self.n, self.length, height)
+            if not exact:
+                raise ValueError(f"box height {height!r} is not a whole number of cells h = {self.h!r}")
+            self.ny, self.length_y = ny, ny * self.h
+        self.square = self.ny == self.nx
+        self.x = np.arange(self.nx) * self.h
+        self.y = np.arange(self.ny) * self.h
+        nx, ny = self.nx, self.ny
+        kx = np.arange(nx // 2 + 1)
+        ky = np.fft.fftfreq(ny, 1.0 / ny)
         # 1D Fourier symbols on the r2c half-plane: D0 -> i·sin(2πk/N)/h, 1D second difference -> lx, ly
-        self.sx = np.sin(2 * np.pi * kx / self.n) / self.h
-        self.sy = np.sin(2 * np.pi * ky / self.n) / self.h
-        self.lx = -(4.0 / self.h**2) * np.sin(np.pi * kx / self.n) ** 2
-        self.ly = -(4.0 / self.h**2) * np.sin(np.pi * ky / self.n) ** 2
+        self.sx = np.sin(2 * np.pi * kx / nx) / self.h
+        self.sy = np.sin(2 * np.pi * ky / ny) / self.h
+        self.lx = -(4.0 / self.h**2) * np.sin(np.pi * kx / nx) ** 2
+        self.ly = -(4.0 / self.h**2) * np.sin(np.pi * ky / ny) ** 2
         # exact zeros where sin(2πk/N) vanishes (k = 0, N/2)
         self.sx[np.abs(self.sx) < 1e-12 / self.h] = 0.0
         self.sy[np.abs(self.sy) < 1e-12 / self.h] = 0.0
         if self.staggered:   # backward difference faces -> centres: (1 − e^{−iθ})/h
-            self.ax = (1 - np.exp(-2j * np.pi * kx / self.n)) / self.h
-            self.ay = (1 - np.exp(-2j * np.pi * ky / self.n)) / self.h
+            self.ax = (1 - np.exp(-2j * np.pi * kx / nx)) / self.h
+            self.ay = (1 - np.exp(-2j * np.pi * ky / ny)) / self.h
         else:                # centred D0: i·sin(θ)/h
             self.ax, self.ay = 1j * self.sx, 1j * self.sy
         self.ax, self.ay = np.ascontiguousarray(self.ax), np.ascontiguousarray(self.ay)
 
     def component_coords(self, c):
         """(x, y) 1D coordinates of the nodes of velocity component c."""
-        return self.x + self.offsets[c, 0] * self.h, self.x + self.offsets[c, 1] * self.h
+        return self.x + self.offsets[c, 0] * self.h, self.y + self.offsets[c, 1] * self.h
 
     @property
     def shape(self):
-        return (self.n, self.n)
+        return (self.ny, self.nx)
 
     @property
     def spectral_shape(self):
-        return (self.n, self.n // 2 + 1)
+        return (self.ny, self.nx // 2 + 1)
+
+    @property
+    def cells(self):
+        """nx·ny (the FFTs are unnormalised: the spectral update folds in 1/cells)."""
+        return self.nx * self.ny
 
     def real_array(self, components=None):
         shape = self.shape if components is None else (components,) + self.shape
@@ -98,7 +151,7 @@ class FFTPlans:
     `inverse(i, out)` transforms spec[i] -> out[i] (out is one of the registered targets); `forward_all()`,
     `inverse_all(out)` do every component: one plan per component on one thread (faster there), one
     batched plan on `threads` FFTW threads otherwise (2.0× on 2 cores at 512², against 1.7× for two
-    single-thread plans side by side). Unnormalised (FFTW convention): the caller folds 1/N^2 into its
+    single-thread plans side by side). Unnormalised (FFTW convention): the caller folds 1/(nx·ny) into its
     spectral update."""
 
     def __init__(self, grid, real, spec, targets, flags=("FFTW_MEASURE",), threads=1):

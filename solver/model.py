@@ -4,7 +4,7 @@ import numpy as np
 from . import delta
 from .fluid import Fluid
 from .forces import ForceSet
-from .grid import Grid
+from .grid import Grid, y_cells
 from .dt_estimate import structural_dt
 from .timestep import check_state
 
@@ -110,7 +110,7 @@ class IBModel(FluidModel):
     def net_force(self):
         """ΣF over the Lagrangian points of the last step's forces (2-vector): the k = 0 mode of the spread
         force times the cell area, Σ_x f h² (the delta kernels sum to one). With fluid.mean_mode free the box
-        mean velocity grows by ΣF Δt/(ρ L²) per step; with zero it is removed from the fluid."""
+        mean velocity grows by ΣF Δt/(ρ Lx Ly) per step; with zero it is removed from the fluid."""
         return self.F.sum(axis=0)
 
     def finite(self):
@@ -138,6 +138,22 @@ class IBModel(FluidModel):
                 d.load_state({key[len(pre):]: v for key, v in s.items() if key.startswith(pre)})
 
 
+def box_height(g):
+    """grid.height of a grid config section: None for the square box (auto)."""
+    h = g.get("height", "auto")
+    return None if h == "auto" else float(h)
+
+
+def box_lengths(cfg):
+    """(Lx, Ly) of the periodic box, as the Grid built from cfg has them (Ly = ny·h for an explicit height)."""
+    g = cfg["grid"]
+    height = box_height(g)
+    if height is None:
+        return float(g["length"]), float(g["length"])
+    ny, _ = y_cells(g["n"], g["length"], height)
+    return float(g["length"]), ny * (float(g["length"]) / g["n"])
+
+
 def make_grid(cfg):
     g = cfg["grid"]
-    return Grid(g["n"], g["length"], g["layout"], g["threads"])
+    return Grid(g["n"], g["length"], g["layout"], g["threads"], height=box_height(g))

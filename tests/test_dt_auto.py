@@ -1,6 +1,7 @@
 """dt: auto from the linearised IB operator: the power iteration finds the largest eigenvalue, and `auto`
 completes and sits between 0.5 and 0.8 of the largest stable dt on a matrix of membranes and racetracks
-(auto ≤ 0.8·largest: 1.25·auto is stable; auto ≥ 0.5·largest: 2·auto blows up)."""
+(auto ≤ 0.8·largest: 1.25·auto is stable; auto ≥ 0.5·largest: 2·auto blows up), in the square box and (a subset)
+in a fitted rectangular box (grid.height)."""
 import numpy as np
 import pytest
 
@@ -37,6 +38,19 @@ for _scheme in ("midpoint", "ab2"):
     CASES[f"ellipse-64-staggered-{_scheme}"] = {**ellipse(64), "time": {"t_end": 1.5, "scheme": _scheme}}
     CASES[f"racetrack-64-Wo30-stiff100-{_scheme}"] = {**racetrack(womersley=30.0, stiffness=100.0),
                                                       "time": {"t_end": 0.25, "scheme": _scheme}}
+
+
+# the same matrix in a fitted rectangular box (grid.height 0.625 at N = 64: 64 × 40 cells; the structure's periodic
+# images 0.175 away in y for the racetrack): a subset (the racetracks, and a smaller band in both layouts that fits
+# 0.45 × the shorter side)
+def fitted(raw, height=0.625):
+    return {**raw, "grid": {**raw["grid"], "height": height}}
+
+
+for _name in ("racetrack-64-Wo1", "racetrack-64-Wo30-stiff100", "racetrack-64-Wo0.1-spacing1"):
+    CASES[f"{_name}-height0.625"] = fitted(CASES[_name])
+for _layout in ("staggered", "collocated"):
+    CASES[f"ellipse-64-{_layout}-0.25x0.15-height0.625"] = fitted(ellipse(64, _layout, a=0.25, b=0.15))
 
 
 def with_dt(raw, dt):

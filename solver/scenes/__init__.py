@@ -35,7 +35,8 @@ def grid_coords(grid, dims):
     out = {}
     for d in dims:
         axis, off, long_name = what[d]
-        out[d] = (grid.x + off * grid.h, {"units": "L", "long_name": long_name, "axis": axis.upper()})
+        nodes = grid.x if axis == "x" else grid.y         # nx x nodes, ny y nodes (a rectangular box)
+        out[d] = (nodes + off * grid.h, {"units": "L", "long_name": long_name, "axis": axis.upper()})
     return out
 
 

@@ -3,7 +3,7 @@ import numpy as np
 
 from ..schema import Spec
 from ..forces import Springs
-from ..model import IBModel, make_grid
+from ..model import IBModel, box_lengths, make_grid
 from ..simulation import Recorder
 from ..structure import Structure
 from .scene import Scene
@@ -19,8 +19,9 @@ SCHEMA = {
 
 
 def check(cfg):
-    s, L = cfg["scene"], cfg["grid"]["length"]
-    return [f"scene.{k}: must be < {0.45 * L:.4g} (0.45 × grid.length) to fit the box (got {s[k]})"
+    s, L = cfg["scene"], min(box_lengths(cfg))
+    side = "grid.length" if cfg["grid"].get("height", "auto") == "auto" else "min(grid.length, grid.height)"
+    return [f"scene.{k}: must be < {0.45 * L:.4g} (0.45 × {side}) to fit the box (got {s[k]})"
             for k in ("a", "b") if s[k] >= 0.45 * L]
 
 
@@ -43,7 +44,7 @@ def ellipse_points(a, b, c, ds):
 def build(cfg):
     grid = make_grid(cfg)
     sc, fl = cfg["scene"], cfg["fluid"]
-    c = (0.5 * grid.length, 0.5 * grid.length)
+    c = (0.5 * grid.length_x, 0.5 * grid.length_y)
     P = ellipse_points(sc["a"], sc["b"], c, sc["spacing"] * grid.h)
     st = Structure(ds=sc["spacing"] * grid.h)
     idx = st.add_group("membrane", P)
@@ -57,9 +58,13 @@ def build(cfg):
     area0 = polygon_area(P)
     R = np.sqrt(sc["a"] * sc["b"])
 
-    Xg, Yg = np.meshgrid(grid.x, grid.x)          # pressure nodes; inside / outside masks built once
+    Xg, Yg = np.meshgrid(grid.x, grid.y)          # pressure nodes; inside / outside masks built once
     rg = np.hypot(Xg - c[0], Yg - c[1])
-    inside, outside = rg < 0.5 * R, (rg > 1.5 * R) & (rg < 0.45 * grid.length)
+    if grid.square:
+        far = rg < 0.45 * grid.length
+    else:                # a rectangular box: within 0.45 of each side from the centre (an ellipse of the box's aspect)
+        far = np.hypot((Xg - c[0]) / grid.length_x, (Yg - c[1]) / grid.length_y) < 0.45
+    inside, outside = rg < 0.5 * R, (rg > 1.5 * R) & far
 
     def sample(m):
         X = m.X

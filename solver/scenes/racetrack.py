@@ -10,7 +10,8 @@ import numpy as np
 
 from ..fhn import MuscleDriver
 from ..forces import Beams, Springs, Targets
-from ..model import IBModel, make_grid
+from ..grid import nearest_fft_heights
+from ..model import IBModel, box_lengths, make_grid
 from ..schema import Spec
 from ..structure import Structure
 from . import racetrack_output
@@ -110,6 +111,12 @@ def perturb(X, walls, p, h, modes=3):
         X[g, 1] += p["amplitude"] * h * np.sin(np.pi * np.outer(s, np.arange(1, modes + 1))) @ a
 
 
+def y_extent(sc):
+    """Full y extent of the structure: the outer half circles (2 R_o) plus the pericardium below the bottom
+    flexible wall (pericardium_offset)."""
+    return 2 * (sc["inner_radius"] + sc["diameter"]) + sc["pericardium_offset"]
+
+
 def check(cfg):
     sc, L = cfg["scene"], cfg["grid"]["length"]
     errs = check_fhn(sc["fhn"])
@@ -123,12 +130,22 @@ def check(cfg):
     if width > L - margin:
         errs.append(f"scene.straight_length: racetrack width straight_length + 2(inner_radius + diameter) = "
                     f"{width:.4g} must be <= {L - margin:.4g} (grid.length minus 0.1 L of clearance)")
-    if R_o + sc["pericardium_offset"] > 0.5 * L - 0.5 * margin or height > L - margin:
+    square = cfg["grid"].get("height", "auto") == "auto"
+    if square and (R_o + sc["pericardium_offset"] > 0.5 * L - 0.5 * margin or height > L - margin):
         errs.append(f"scene.pericardium_offset: inner_radius + diameter + pericardium_offset = "
                     f"{R_o + sc['pericardium_offset']:.4g} must be <= {0.5 * L - 0.5 * margin:.4g} to fit the box")
     if sc["pericardium_offset"] >= sc["inner_radius"]:
         errs.append(f"scene.pericardium_offset: must be < scene.inner_radius = {sc['inner_radius']} "
                     f"(the inner pericardium lies inside the racetrack hole) (got {sc['pericardium_offset']})")
+    if not square:       # a fitted box: the structure and its clearance to the periodic image must fit in y
+        Ly = box_lengths(cfg)[1]
+        need = y_extent(sc) + margin
+        if need > Ly * (1 + 1e-12):
+            fit = nearest_fft_heights(cfg["grid"]["n"], L, need)[1]
+            errs.append(f"grid.height: the box cuts the racetrack: its y extent 2(inner_radius + diameter) + "
+                        f"pericardium_offset = {y_extent(sc):.4g} plus 0.1 grid.length = {margin:.4g} of clearance "
+                        f"to its periodic image needs a height >= {need:.4g} (got {Ly:.4g}; the smallest valid "
+                        f"height at grid.n = {cfg['grid']['n']} is {fit:.6g})")
     h = L / cfg["grid"]["n"]
     if sc["diameter"] < 4 * h:
         errs.append(f"scene.diameter: must span at least 4 grid cells (>= {4 * h:.4g} at grid.n = "
@@ -139,7 +156,8 @@ def check(cfg):
 def build_structure(cfg):
     sc, grid_len, n = cfg["scene"], cfg["grid"]["length"], cfg["grid"]["n"]
     ds = sc["spacing"] * grid_len / n
-    geo = Geometry(grid_len, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["flexible_length"],
+    box = grid_len if cfg["grid"].get("height", "auto") == "auto" else box_lengths(cfg)
+    geo = Geometry(box, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["flexible_length"],
                    sc["pericardium_offset"], ds)
     st = Structure(ds)
     idx = {}

@@ -42,10 +42,13 @@ def polygon_area(P):
 
 
 class Geometry:
-    """All positions and index sets of the racetrack (no forces). Lengths in box units."""
+    """All positions and index sets of the racetrack (no forces). Lengths in box units. `box`: the side of the
+    square box, or (Lx, Ly) of a rectangular one; the racetrack is centred at (Lx/2, Ly/2)."""
 
     def __init__(self, box, d, R_i, straight, flexible, offset, ds):
-        c = (0.5 * box, 0.5 * box)
+        Lx, Ly = (box, box) if np.isscalar(box) else box
+        self.box = (float(Lx), float(Ly))
+        c = (0.5 * Lx, 0.5 * Ly)
         self.c, self.d, self.R_i, self.R_o = c, d, R_i, R_i + d
         self.half, self.flexible_length, self.offset, self.ds = 0.5 * straight, flexible, offset, ds
         m = max(4, int(np.ceil(flexible / ds)))
@@ -80,3 +83,9 @@ class Geometry:
         """(xmin, xmax, ymin, ymax) of everything built."""
         allp = np.concatenate([self.outer, self.inner, self.pericardium])
         return allp[:, 0].min(), allp[:, 0].max(), allp[:, 1].min(), allp[:, 1].max()
+
+    def periodic_gaps(self):
+        """(gap_x, gap_y): box length minus the structure's extent in x and y, the distance from the structure
+        to its nearest periodic image in that direction."""
+        x0, x1, y0, y1 = self.extent()
+        return self.box[0] - (x1 - x0), self.box[1] - (y1 - y0)

@@ -78,8 +78,10 @@ class Diagnostics:
     def provenance(self, sim):
         """Attributes of the model as built (not statistics of the run)."""
         p = self.parts
+        gap_x, gap_y = p.geo.periodic_gaps()    # distance from the structure to its periodic images (L)
         return {"mu": p.mu, "k_m": p.k_m, "muscle_node_stiffness_max": p.k_m * p.geo.ds_flex,
                 "n_points": p.structure.nb, "n_muscles": len(p.flexible_outer), "cable_nodes": p.cable.n,
                 "cable_dx": p.cable.dx, "dt_fhn": p.cable.dt, "section_points": len(self.section),
                 "area_initial": self.area0,
+                "box_height": p.geo.box[1], "periodic_gap_x": gap_x, "periodic_gap_y": gap_y,
                 "u_star_definition": "U/(d f), positive in the direction of the activation wave"}

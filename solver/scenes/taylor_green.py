@@ -10,12 +10,18 @@ SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_ope
 
 
 def exact(grid, amplitude, nu, t):
-    """Exact (u, v) at the nodes of each velocity component (staggered or collocated)."""
-    k = 2 * np.pi / grid.length
-    F = amplitude * np.exp(-2 * nu * k * k * t)
+    """Exact (u, v) at the nodes of each velocity component (staggered or collocated): stream function
+    ψ = (U0/q) sin(kx) sin(qy) with one wave per box side, k = 2π/Lx, q = 2π/Ly (ω = (k² + q²)ψ, so advection
+    vanishes), decaying as exp(−ν(k² + q²)t)."""
+    k = 2 * np.pi / grid.length_x
+    q = 2 * np.pi / grid.length_y
     Xu, Yu = np.meshgrid(*grid.component_coords(0))
     Xv, Yv = np.meshgrid(*grid.component_coords(1))
-    return np.sin(k * Xu) * np.cos(k * Yu) * F, -np.cos(k * Xv) * np.sin(k * Yv) * F
+    if grid.square:
+        F = amplitude * np.exp(-2 * nu * k * k * t)
+        return np.sin(k * Xu) * np.cos(k * Yu) * F, -np.cos(k * Xv) * np.sin(k * Yv) * F
+    F = amplitude * np.exp(-nu * (k * k + q * q) * t)
+    return np.sin(k * Xu) * np.cos(q * Yu) * F, -(k / q) * np.cos(k * Xv) * np.sin(q * Yv) * F
 
 
 def build(cfg):
