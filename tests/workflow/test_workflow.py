@@ -176,7 +176,8 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     res = smoke / "results"
     t = pd.read_csv(res / "tables" / "resolved.csv")
     assert sorted(t.D) == [0.1, 100.0] and list(t.levels.sort_values()) == ["48/96", "48/96/192"]
-    assert np.isfinite(t.mean_u_star).all() and (t.error_u_star >= t.resolution_error).all()
+    assert np.isfinite(t.mean_u_star).all() and np.isfinite(t.resolution_error).all()
+    assert (t.error_u_star.isna() | (t.error_u_star >= t.resolution_error)).all()   # + stat error (NaN at 0.05 beat)
     with xr.open_dataset(res / "resolved" / "runs" / "D~100.0_Wo~1.0_n~192.nc") as ds:
         assert ds.attrs["box_height"] == 0.625 and ds.sizes.get("y", 120) == 120
     section = (res / "resolved.md").read_text()

@@ -8,7 +8,7 @@ from snakemake.utils import Paramspace
 from analysis.cost import estimate_seconds, memory_mb, request_minutes
 from analysis.grid import fmt, run_config, sweep_table, variant_table
 from analysis.stability import rubber_band
-from analysis.study import default_n, resolve_study
+from analysis.study import default_n, resolve_study, resolved_keys
 
 config.update(resolve_study(config))     # every default filled; a bad key (study or solver) fails here
 POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
@@ -72,3 +72,15 @@ def conv_case(conv, case, n_default):
     if case["statistics"]:
         keys["scene.beats.statistics"] = case["statistics"]
     return {"levels": levels, "keys": keys, "beats": beats}
+
+
+def conv_config(wc):
+    """Solver config of a convergence run (CONV_CASES: verify.smk)."""
+    return run_config(config, wc.D, wc.Wo, 1.0, {"grid.n": int(wc.n), "time.dt_scale": float(wc.dts),
+                                                 **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
+
+
+def res_config(wc):
+    """Solver config of a resolved-tier run (resolved.smk)."""
+    res = config["resolved"]
+    return run_config(config, wc.D, wc.Wo, res["stiffness"], resolved_keys(res, int(wc.n)), variant="resolved")

@@ -1,6 +1,6 @@
 # The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, a resolved
 # value per point from its own levels (analysis/resolved.py), the claims decided from them beside the default tier.
-from analysis.study import resolved_keys, resolved_levels
+from analysis.study import resolved_levels
 
 RES = config["resolved"]
 RES_LEVELS = resolved_levels(RES)
@@ -10,10 +10,6 @@ RES_RUNS = [f"results/resolved/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}.nc" for (D, Wo
 RES_SQUARE = [f"results/convergence/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}_dts~{fmt(1.0)}.nc"
               for (D, Wo), ns in RES_LEVELS.items() for n in ns]
 RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
-
-
-def res_config(wc):
-    return run_config(config, wc.D, wc.Wo, RES["stiffness"], resolved_keys(RES, int(wc.n)), variant="resolved")
 
 
 rule resolved:

@@ -36,11 +36,6 @@ FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" f
              for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
 
 
-def conv_config(wc):
-    return run_config(config, wc.D, wc.Wo, 1.0, {"grid.n": int(wc.n), "time.dt_scale": float(wc.dts),
-                                                 **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
-
-
 rule convergence:
     input:
         CONV_OUT,
