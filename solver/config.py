@@ -19,6 +19,9 @@ COMMON = {
                        "5, 7 only (fast FFTs)", lo=0, lo_open=True, units="L"),
         "layout": Spec("string", "staggered", "velocity layout: staggered MAC grid or collocated (Peskin 2002)",
                        choices=["staggered", "collocated"]),
+        "precision": Spec("string", "float64", "floating-point precision of the Eulerian state (velocity, spectral "
+                          "velocity, grid forces, AB history, FFT plans); the structure, its forces, the FHN cable, "
+                          "the dt: auto estimate and every reduction stay float64", choices=["float64", "float32"]),
         "threads": Spec("integer", 1, "threads of one run: FFTW plans and the numba grid loops (the workflow "
                         "passes the rule's threads; results agree with 1 thread to round-off)", lo=1, hi=64),
     },

@@ -20,7 +20,8 @@ import contextlib
 import numpy as np
 
 from . import delta
-from .fluid import spectral_half
+from .fluid import projection_table, spectral_half
+from .grid import FFTPlans
 from .forces import ForceSet
 
 
@@ -32,9 +33,18 @@ class LinearisedIB:
         self.m, g = model, model.grid
         self.X0 = model.X.copy()
         self.eps = eps * g.h
-        self.f = g.real_array(2)
-        self.zero = g.spectral_array(2)
-        self.visc = np.full(g.spectral_shape, model.fluid._scale)
+        # float64 buffers, plans and tables of its own (the fluid's scratch buffers when it is float64 itself):
+        # the estimate is made in double whatever grid.precision
+        f64, c128, fl = np.float64, np.complex128, model.fluid
+        self.f = g.real_array(2, f64)
+        self.zero = g.spectral_array(2, c128)
+        self.visc = np.full(g.spectral_shape, fl._scale)
+        if g.real_dtype == f64:
+            self.r, self.c, self.out, self.plans, self.inv_d2 = fl._r, fl._c, fl.u_half, fl.plans, fl.inv_d2
+        else:
+            self.r, self.c, self.out = g.real_array(2, f64), g.spectral_array(2, c128), g.real_array(2, f64)
+            self.plans = FFTPlans(g, self.r, self.c, {"u_half": self.out})
+            self.inv_d2 = projection_table(g)
         self.F1, self.F2 = np.zeros_like(self.X0), np.zeros_like(self.X0)
         self._sets = {}
 
@@ -59,14 +69,14 @@ class LinearisedIB:
         m, g, fl = self.m, self.m.grid, self.m.fluid
         self.f[...] = 0.0
         delta.spread(self.X0, G, self.f[0], self.f[1], g.h, m.kid, g.offsets)
-        np.multiply(self.f, 1.0 / fl.rho, out=fl._r)
-        fl.plans.forward(0)
-        fl.plans.forward(1)
+        np.multiply(self.f, 1.0 / fl.rho, out=self.r)
+        self.plans.forward(0)
+        self.plans.forward(1)
         # spectral_half with half_dt = 1 and ν = 0: P[0 + r̂]·scale
-        spectral_half(self.zero, fl._c, fl._c, g.ax, g.ay, fl.inv_d2, self.visc, 1.0, 0, g.ny)
-        fl.plans.inverse("u_half", 0)
-        fl.plans.inverse("u_half", 1)
-        delta.interpolate(fl.u_half[0], fl.u_half[1], self.X0, out, m.kid, g.h, g.offsets)
+        spectral_half(self.zero, self.c, self.c, g.ax, g.ay, self.inv_d2, self.visc, 1.0, 0, g.ny)
+        self.plans.inverse("u_half", 0)
+        self.plans.inverse("u_half", 1)
+        delta.interpolate(self.out[0], self.out[1], self.X0, out, m.kid, g.h, g.offsets)
         return out
 
 

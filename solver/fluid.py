@@ -92,7 +92,8 @@ class Fluid:
         self._step = Fluid.step_ab if self._order else Fluid.step_midpoint
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
-        self._rowmax = np.zeros(grid.ny)           # one entry per row (y)
+        self._rowmax = np.zeros(grid.ny)
+        self._real = grid.real_dtype          # scalars passed to the grid kernels in the grid's precision           # one entry per row (y)
         self._blocks = np.linspace(0, grid.ny, self.threads + 1).astype(int)
         self.nu = self.mu / self.rho
         self.u = grid.real_array(2)          # uⁿ (physical)
@@ -104,15 +105,16 @@ class Fluid:
         self.store_pressure = store_pressure
         self.plans = FFTPlans(grid, self._r, self._c, {"u": self.u, "u_half": self.u_half}, threads=self.threads)
         self._scale = 1.0 / grid.cells     # 1/(nx·ny): the FFTs are unnormalised
-        self._nof = np.zeros((1, 1))
+        self._nof = np.zeros((1, 1), grid.real_dtype)
         # AB schemes: two slots of kept −N (the newest in slot _new), _count of them valid, for step _ab_dt
         self._keep = np.stack([grid.real_array(2), grid.real_array(2)]) if self._order else None
         self._new, self._count, self._ab_dt = 0, 0, None
-        self._nokeep = np.zeros((2, 1, 1))
+        self._nokeep = np.zeros((2, 1, 1), grid.real_dtype)
         if self._order:   # load or compile the AB-only kernel now, not inside the timed steps
-            swap_mean(np.zeros((2, 1, 1)), np.zeros((2, 1, 1)), 0, 1)
+            swap_mean(self._nokeep.copy(), self._nokeep.copy(), 0, 1)
         self.max_u = 0.0
-        self.inv_d2 = projection_table(grid)
+        self.inv_d2 = projection_table(grid).astype(grid.real_dtype)
+        self.ax, self.ay = grid.ax.astype(grid.complex_dtype), grid.ay.astype(grid.complex_dtype)
         self._tables_dt = None
         self.mean_mode = mean_mode
 
@@ -129,11 +131,12 @@ class Fluid:
     @property
     def box_mean_velocity(self):
         """The k = 0 Fourier mode of uⁿ: the box average of each component (2-vector), read from û (O(1))."""
-        return self.uh[:, 0, 0].real * self._scale
+        return self.uh[:, 0, 0].real.astype(np.float64) * self._scale
 
     def _tables(self, dt):
         if self._tables_dt != dt:
-            self._visc_half, self._grow, self._shrink = viscous_tables(self.grid, dt, self.nu, self._scale)
+            self._visc_half, self._grow, self._shrink = (
+                t.astype(self._real) for t in viscous_tables(self.grid, dt, self.nu, self._scale))
             self._tables_dt = dt
 
     def set_velocity(self, u, v):
@@ -152,7 +155,8 @@ class Fluid:
             k1 = k2 = self._nokeep
         else:   # newest kept −N, the older one; the new −N(uⁿ) overwrites the older
             k1, k2 = self._keep[self._new], self._keep[1 - self._new]
-        self._rows(kernel, vel[0], vel[1], fx, fy, 1.0 / self.rho, has_f, self._r[0], self._r[1], g.h, self._rowmax,
+        self._rows(kernel, vel[0], vel[1], fx, fy, self._real(1.0 / self.rho), has_f, self._r[0], self._r[1],
+                   self._real(g.h), self._rowmax,
                    k1, k2, mode, consume)
         self.plans.forward_all()
         if self._zero_mean:      # mean_mode zero: no net force on the box (the k = 0 mode of r̂)
@@ -172,10 +176,10 @@ class Fluid:
 
     def half_step(self, dt, force=None, mode=PLAIN):
         """u½ from uⁿ and f½ (backward-Euler viscosity over Δt/2)."""
-        g = self.grid
         self._tables(dt)
         self.max_u = self._rhs(self.u, force, mode)
-        self._rows(spectral_half, self.uh, self._c, self._c, g.ax, g.ay, self.inv_d2, self._visc_half, 0.5 * dt)
+        self._rows(spectral_half, self.uh, self._c, self._c, self.ax, self.ay, self.inv_d2, self._visc_half,
+                   self._real(0.5 * dt))
         self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
@@ -186,10 +190,10 @@ class Fluid:
         self.plans.inverse_all("u")
 
     def _full(self, dt):
-        g = self.grid
         self._tables(dt)
-        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, g.ax, g.ay, self.inv_d2,
-                   self._grow, self._shrink, dt, self.rho, self._scale)
+        r = self._real
+        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, self.ax, self.ay,
+                   self.inv_d2, self._grow, self._shrink, r(dt), r(self.rho), r(self._scale))
 
     def step(self, dt, force=None):
         """One step of the scheme chosen at construction (SCHEMES); `force` (f½ on the grid) is left zeroed.

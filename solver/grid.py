@@ -34,6 +34,9 @@ def _save_wisdom():
 
 
 LAYOUTS = ("staggered", "collocated")
+# grid.precision -> (real, complex) dtype of the Eulerian state (velocity, spectral velocity, grid forces, AB
+# history, FFT plans); the Lagrangian state, forces, FHN, the dt estimate and every reduction stay float64
+PRECISIONS = {"float64": (np.float64, np.complex128), "float32": (np.float32, np.complex64)}
 
 
 FFT_PRIMES = (2, 3, 5, 7)
@@ -79,9 +82,13 @@ class Grid:
     u, v, p at the nodes; 'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
     `offsets[c]` = (x, y) offset in units of h of velocity component c. `n` and `length` are the x values."""
 
-    def __init__(self, n, length=1.0, layout="staggered", threads=1, height=None):
+    def __init__(self, n, length=1.0, layout="staggered", threads=1, height=None, precision="float64"):
         if layout not in LAYOUTS:
             raise ValueError(f"unknown grid layout {layout!r}; choose one of {LAYOUTS}")
+        if precision not in PRECISIONS:
+            raise ValueError(f"unknown grid precision {precision!r}; choose one of {', '.join(PRECISIONS)}")
+        self.precision = precision
+        self.real_dtype, self.complex_dtype = PRECISIONS[precision]
         self.layout, self.staggered = layout, layout == "staggered"
         self.threads = int(threads)                # FFTW plans and numba grid loops
         self.offsets = np.array([[0.5, 0.0], [0.0, 0.5]]) if self.staggered else np.zeros((2, 2))
@@ -133,15 +140,17 @@ class Grid:
         """nx·ny (the FFTs are unnormalised: the spectral update folds in 1/cells)."""
         return self.nx * self.ny
 
-    def real_array(self, components=None):
+    def real_array(self, components=None, dtype=None):
+        """Zeroed aligned grid array(s) in the grid's precision (or `dtype`)."""
         shape = self.shape if components is None else (components,) + self.shape
-        a = pyfftw.empty_aligned(shape, dtype="float64")
+        a = pyfftw.empty_aligned(shape, dtype=dtype or self.real_dtype)
         a[...] = 0.0
         return a
 
-    def spectral_array(self, components=None):
+    def spectral_array(self, components=None, dtype=None):
+        """Zeroed aligned r2c half-plane array(s) in the grid's precision (or `dtype`)."""
         shape = self.spectral_shape if components is None else (components,) + self.spectral_shape
-        a = pyfftw.empty_aligned(shape, dtype="complex128")
+        a = pyfftw.empty_aligned(shape, dtype=dtype or self.complex_dtype)
         a[...] = 0.0
         return a
 

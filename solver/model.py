@@ -156,4 +156,4 @@ def box_lengths(cfg):
 
 def make_grid(cfg):
     g = cfg["grid"]
-    return Grid(g["n"], g["length"], g["layout"], g["threads"], height=box_height(g))
+    return Grid(g["n"], g["length"], g["layout"], g["threads"], height=box_height(g), precision=g["precision"])

@@ -1,0 +1,132 @@
+"""grid.precision float32: the Eulerian state in single precision, everything Lagrangian, the dt estimate and
+every reduction in double. What single precision costs in accuracy, against float64 on the same inputs."""
+import numpy as np
+import pytest
+import xarray as xr
+
+from analysis.stability import attempt, rubber_band
+from solver import delta
+from solver.config import resolve
+from solver.grid import Grid
+from solver.run import prepare
+
+LAYOUTS = ["staggered", "collocated"]
+
+
+def with_precision(raw, precision):
+    return {**raw, "grid": {**raw.get("grid", {}), "precision": precision}}
+
+
+def tg_error(n, layout, precision):
+    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": n, "length": 2 * np.pi, "layout": layout,
+                                                               "precision": precision},
+                   "fluid": {"mu": 0.05}, "time": {"dt": float(2 * np.pi / n / 2), "t_end": 1.0},
+                   "output": {"every": 1000000}})
+    scene, sim = prepare(cfg)
+    assert scene.model.fluid.u.dtype == np.dtype(precision)
+    sim.run()
+    rec = scene.recorders[0]
+    rec(scene.model)
+    return rec.data["error_linf"][-1]
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_taylor_green_second_order_in_single_precision(layout):
+    e32 = [tg_error(n, layout, "float32") for n in (32, 64, 128)]
+    e64 = [tg_error(n, layout, "float64") for n in (32, 64, 128)]
+    orders = np.log2(np.array(e32[:-1]) / np.array(e32[1:]))
+    assert np.all(orders >= 1.9), (e32, orders)
+    assert np.allclose(e32, e64, rtol=0.02), (e32, e64)    # the discretisation error, not round-off, up to N = 128
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("kernel", ["cosine", "peskin4"])
+def test_spread_interpolate_adjoint_in_single_precision(layout, kernel):
+    g = Grid(32, 1.0, layout, height=0.625, precision="float32")
+    rng = np.random.default_rng(3)
+    X = rng.uniform(0, 1, (40, 2)) * [1.0, 0.625]
+    F = rng.standard_normal((40, 2))
+    f = g.real_array(2)
+    u = rng.standard_normal((2,) + g.shape).astype(np.float32)
+    kid = delta.kernel_id(kernel)
+    delta.spread(X, F, f[0], f[1], g.h, kid, g.offsets)
+    U = np.zeros((40, 2))
+    delta.interpolate(u[0], u[1], X, U, kid, g.h, g.offsets)
+    lhs = float(np.sum(f.astype(np.float64) * u)) * g.h**2
+    rhs = float(np.sum(F * U))
+    assert f.dtype == np.float32 and abs(lhs - rhs) <= 1e-5 * np.sum(np.abs(F * U)), (lhs, rhs)
+
+
+def area_drift(raw):
+    scene, sim = prepare(resolve(raw))
+    sim.run()
+    a = np.abs(np.array(scene.recorders[0].data["area_change"]))
+    return a.max()
+
+
+@pytest.mark.parametrize("raw", [
+    {"scene": {"type": "ellipse", "a": 0.3, "b": 0.2, "stiffness": 1.0}, "grid": {"n": 128},
+     "fluid": {"mu": 0.01}, "time": {"dt": "auto", "t_end": 0.4}, "output": {"every": 20}},
+    {**rubber_band(64), "time": {"t_end": 0.5}}], ids=["relaxing-ellipse", "rubber-band"])
+def test_membrane_area_drift_within_twice_double(raw):
+    d32, d64 = area_drift(with_precision(raw, "float32")), area_drift(with_precision(raw, "float64"))
+    assert d32 <= 2 * d64 and d64 <= 2 * d32, (d32, d64)
+
+
+RACETRACK = {"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0,
+                       "beats": {"min": 1, "average": 1, "transient": 0}},
+             "grid": {"n": 64}, "time": {"t_end": 0.5}, "output": {"every": 10}}
+
+
+def racetrack(precision, tmp_path, name, **time):
+    from solver.run import run
+    out = str(tmp_path / f"{name}.nc")
+    raw = with_precision({**RACETRACK, "time": {**RACETRACK["time"], **time}}, precision)
+    run(resolve(raw), out)
+    return xr.open_dataset(out)
+
+
+def test_racetrack_flow_and_leakage_match_double(tmp_path):
+    a, b = racetrack("float32", tmp_path, "f32"), racetrack("float64", tmp_path, "f64")
+    assert a.attrs["dt"] == b.attrs["dt"]                          # the dt estimate is made in double
+    assert float(np.abs(a.u_star - b.u_star).max()) < 1e-3
+    from analysis.beats import summary
+    da, db = float(summary(a)["area_drift"]), float(summary(b)["area_drift"])
+    assert abs(da - db) <= 0.1 * abs(db), (da, db)                 # leakage unchanged within 10 %
+    assert a.velocity_x.dtype == np.float32 if "velocity_x" in a else True
+
+
+def test_single_precision_is_deterministic_and_resumes_bitwise():
+    cfg = resolve(with_precision({**RACETRACK, "time": {"t_end": 0.05}}, "float32"))
+    scene, sim = prepare(cfg)
+    m = scene.model
+    assert m.fluid.uh.dtype == np.complex64 and m.f.dtype == np.float32 and m.X.dtype == np.float64
+    for _ in range(30):
+        m.step(sim.dt)
+    state = m.state()
+    for _ in range(20):
+        m.step(sim.dt)
+    scene2, sim2 = prepare(cfg)
+    scene2.model.load_state(state)
+    for _ in range(20):
+        scene2.model.step(sim.dt)
+    assert np.array_equal(scene2.model.X, m.X) and np.array_equal(scene2.model.fluid.u, m.fluid.u)
+    scene3, _ = prepare(cfg)
+    for _ in range(50):
+        scene3.model.step(sim.dt)
+    assert np.array_equal(scene3.model.X, m.X) and np.array_equal(scene3.model.fluid.uh, m.fluid.uh)
+
+
+@pytest.mark.parametrize("raw", [rubber_band(64), {**RACETRACK, "scene": {**RACETRACK["scene"], "womersley": 30.0,
+                                                                          "stiffness": 100.0},
+                                                   "time": {"t_end": 0.25}}], ids=["rubber-band", "racetrack-stiff"])
+def test_dt_auto_limits_hold_in_single_precision(raw):
+    """The dt: auto matrix's criterion in float32: auto completes, 1.25 auto completes, 2 auto blows up, and
+    auto is the float64 run's step."""
+    raw32 = with_precision(raw, "float32")
+    auto = attempt(raw32)
+    assert auto["completed"] == 1, auto["reason"]
+    assert auto["dt"] == attempt(raw, steps=1)["dt"]                    # the float64 step
+    assert attempt({**raw32, "time": {**raw32["time"], "dt": 1.25 * auto["dt"]}})["completed"] == 1
+    bad = attempt({**raw32, "time": {**raw32["time"], "dt": 2.0 * auto["dt"]}})
+    assert bad["completed"] == 0 and "blow-up" in bad["reason"]
