@@ -5,12 +5,15 @@ points), ms per IB step (median of repeated blocks), the 8 FFTs of a step alone,
 FitzHugh-Nagumo cable step at the racetrack's default cable resolution, Python-heap bytes allocated per step
 inside the loop (tracemalloc), and peak resident memory.
 
-Racetrack table, per N, thread count and time scheme (`--schemes midpoint ab3`: the schemes' timing blocks
-alternate, and the last column is the median of the paired block ratios): the default racetrack (D = 100,
+Racetrack table, per N, thread count, time scheme and grid precision (`--schemes midpoint ab3`, `--precision
+float32 float64`: the variants' timing blocks alternate, and the speed-up column is the median of the paired
+block ratios against the first variant): the default racetrack (D = 100,
 Wo = 1) with dt: auto, ms per step, its ratio to the 8-FFT time (median of paired step blocks and FFT probes),
 the share of each phase of the step (each phase's own function timed alone on the model's arrays, against the
 median step time; "other" is the rest: position updates, loop overhead), steps per beat and wall seconds per beat
-(steps per beat × ms per step). Every timing runs the solver's own code unmodified."""
+(steps per beat × ms per step), and the fluid step's dispatch share: the fluid step's time minus its kernels'
+and FFTs' own times (each called alone on the fluid's arrays), as a share of the step (one thread). Every timing
+runs the solver's own code unmodified."""
 import argparse
 import resource
 import time
@@ -127,20 +130,60 @@ def phase_times(model, dt, steps):
 PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
 
 
-def racetrack_case(n, threads, scheme, warm=20):
+def racetrack_case(n, threads, scheme, precision="float64", warm=20):
     """The default racetrack (D = 100, Wo = 1, dt: auto) and its Simulation, after `warm` steps (compile, leave
     the start-up transient)."""
     cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
-                   "grid": {"n": n, "threads": threads}, "time": {"t_end": 14.0, "scheme": scheme}})
+                   "grid": {"n": n, "threads": threads, "precision": precision},
+                   "time": {"t_end": 14.0, "scheme": scheme}})
     scene, sim = prepare(cfg)
     for _ in range(warm):
         scene.model.step(sim.dt)
     return scene, sim
 
 
-def racetrack_rows(n, threads, schemes, repeats):
-    """One row per scheme; the schemes' timing blocks alternate (side by side in one run)."""
-    cases = [racetrack_case(n, threads, s) for s in schemes]
+def fluid_kernel_times(fl, dt, steps):
+    """Seconds per step of the fluid step's own kernels and FFTs, each called alone on the fluid's arrays as an
+    AB step calls them (advection, forward FFTs, spectral update, inverse FFTs, the mean swap), and of the
+    whole fluid step: their difference is the Python dispatch between them. State restored afterwards."""
+    from .advection import AB3, advection_rhs, advection_rhs_mac, swap_mean
+    from .fluid import spectral_full
+    g = fl.grid
+    saved = (fl.uh.copy(), fl.u.copy(), fl.history())
+    kernel = advection_rhs_mac if g.staggered else advection_rhs
+    r = fl._real
+    fl._tables(dt)
+    k1, k2 = fl._keep[0].copy(), fl._keep[1].copy()
+    force = g.real_array(2)
+    calls = {
+        "advection": lambda: kernel(fl.u[0], fl.u[1], force[0], force[1], r(1.0 / fl.rho), True, fl._r[0], fl._r[1],
+                                    r(g.h), fl._rowmax, k1, k2, AB3, False, 0, g.ny),
+        "FFT": lambda: (fl.plans.forward_all(), fl.plans.inverse_all("u_half")),
+        "spectral": lambda: spectral_full(fl.uh, fl._c, fl._c, fl.ph, False, fl.ax, fl.ay,
+                                          fl.inv_d2, fl._grow, fl._shrink, r(dt), r(fl.rho), r(fl._scale), 0, g.ny),
+        "swap": lambda: swap_mean(fl.u, fl.u_half, 0, g.ny)}
+    out = {}
+    try:
+        for name, call in calls.items():
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                call()
+            out[name] = (time.perf_counter() - t0) / steps
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fl.step(dt, force)
+        out["fluid step"] = (time.perf_counter() - t0) / steps
+    finally:
+        fl.uh[...], fl.u[...] = saved[0], saved[1]
+        fl.load_history(saved[2])
+    return out
+
+
+def racetrack_rows(n, threads, schemes, repeats, precisions=("float64",)):
+    """One row per (scheme, precision); their timing blocks alternate (side by side in one run), and the last
+    column is the median of the paired block ratios against the first."""
+    variants = [(s, p) for s in schemes for p in precisions]
+    cases = [racetrack_case(n, threads, s, p) for s, p in variants]
     steps = max(20, int(2e6 / n**2))
     samples = [[] for _ in cases]
     ffts = [[] for _ in cases]
@@ -158,8 +201,11 @@ def racetrack_rows(n, threads, schemes, repeats):
         share = [100 * phase[p] / t_step for p in PHASES]
         per_beat = round(scene.period / dt)
         ratio = float(np.median(np.array(samples[0]) / np.array(samples[k])))
-        rows.append((n, threads, schemes[k], m.structure.nb, 1e3 * t_step, 1e3 * t_fft, step_fft, *share,
-                     100 - sum(share), per_beat, per_beat * t_step, sim.binding, ratio))
+        kern = fluid_kernel_times(m.fluid, dt, steps)
+        own = sum(v for k, v in kern.items() if k != "fluid step")
+        dispatch = 100 * (kern["fluid step"] - own) / t_step
+        rows.append((n, threads, f"{variants[k][0]} {variants[k][1]}", m.structure.nb, 1e3 * t_step, 1e3 * t_fft,
+                     step_fft, *share, 100 - sum(share), per_beat, per_beat * t_step, sim.binding, ratio, dispatch))
     return rows
 
 
@@ -173,20 +219,24 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, nargs="+", default=[1], help="thread counts of the racetrack rows")
     ap.add_argument("--schemes", nargs="+", default=["ab3"], choices=["midpoint", "ab2", "ab3"],
                     help="time schemes of the racetrack rows (timed in alternating blocks)")
+    ap.add_argument("--precision", nargs="+", default=["float64"], choices=["float64", "float32"],
+                    help="grid precisions of the racetrack rows (timed in alternating blocks with the schemes)")
     ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)
     if not args.no_membrane:
         membrane_table(args)
     hdr = ("N", "threads", "scheme", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES),
-           "other %", "steps/beat", "s/beat", "dt set by", f"speed-up vs {args.schemes[0]} (paired median)")
+           "other %", "steps/beat", "s/beat", "dt set by",
+           f"speed-up vs {args.schemes[0]} {args.precision[0]} (paired median)", "fluid dispatch %")
     print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases timed alone, share of the step)\n")
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     for n in args.sizes:
         for th in args.threads:
-            for r in racetrack_rows(n, th, args.schemes, args.repeats):
+            for r in racetrack_rows(n, th, args.schemes, args.repeats, args.precision):
                 print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} | "
-                      + " | ".join(f"{x:.1f}" for x in r[7:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} | {r[16]:.2f} |")
+                      + " | ".join(f"{x:.1f}" for x in r[7:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} | {r[16]:.2f} "
+                      f"| {r[17]:.1f} |")
 
 
 def membrane_table(args):
