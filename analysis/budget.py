@@ -2,15 +2,18 @@
 
     python -m analysis.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending]
 
-Snakemake plans the target (a dry run, `--forceall` unless --pending: the whole target as from a clean clone),
+Snakemake plans the target (a dry run in an empty working directory: the whole target as from a clean clone;
+--pending: what is left to run in the current directory),
 every racetrack run job carries the cost model's estimate as its resource `est_core_s` (analysis/cost.py: the
 measured seconds per beat at its N, scaled by its cells, × the beats it is expected to take), and this sums
 them. Other jobs (tables, figures, FHN cables, stability probes) are counted with their runtime request as an
 upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound."""
 import argparse
+import os
 import re
 import subprocess
 import sys
+import tempfile
 
 import pandas as pd
 
@@ -18,12 +21,18 @@ JOB = re.compile(r"^\s*rule (\w+):\s*$")
 RESOURCES = re.compile(r"^\s*resources: (.*)$")
 
 
-def plan(target, configfile=None, pending=False, snakefile=None):
-    """[(rule, resources dict)] of the jobs a dry run of `target` plans."""
-    cmd = [sys.executable, "-m", "snakemake", target, "-n", "--cores", "2"] + ([] if pending else ["--forceall"])
-    cmd += ["--configfile", configfile] if configfile else []
-    cmd += ["--snakefile", snakefile] if snakefile else []
-    out = subprocess.run(cmd, capture_output=True, text=True)
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def plan(target, configfile=None, pending=False):
+    """[(rule, resources dict)] of the jobs a dry run of `target` plans: in an empty working directory (the
+    whole target, as from a clean clone: optional inputs such as results/regime_map.md are absent), or with
+    `pending` in the current one without --forceall (what is left to run here)."""
+    configfile = os.path.abspath(configfile or os.path.join(ROOT, "config", "config.yaml"))
+    cmd = [sys.executable, "-m", "snakemake", target, "-n", "--cores", "2", "-s", os.path.join(ROOT, "Snakefile"),
+           "--configfile", configfile, "--replace-workflow-config"]
+    with tempfile.TemporaryDirectory() as empty:
+        out = subprocess.run(cmd + ([] if pending else ["-d", empty]), capture_output=True, text=True)
     if out.returncode != 0:
         raise SystemExit(f"snakemake {target} -n failed:\n{out.stderr[-2000:]}")
     jobs, rule = [], None
@@ -45,7 +54,7 @@ def summarise(target, jobs, cores, configfile=None):
     other = [(r, float(res.get("runtime", 0))) for r, res in jobs if "est_core_s" not in res]
     core_s = sum(s for _, s in costed)
     longest = max((s for _, s in costed), default=0.0)
-    return {"target": target, "config": configfile or "config/config.yaml", "jobs": len(jobs),
+    return {"target": target, "config": os.path.relpath(configfile, ROOT) if configfile else "config/config.yaml", "jobs": len(jobs),
             "runs costed": len(costed), "core-hours": round(core_s / 3600, 2),
             f"wall h on {cores} cores": round(max(core_s / cores, longest) / 3600, 2),
             "longest run h": round(longest / 3600, 2),
