@@ -105,27 +105,32 @@ def box_check(table_runs, square):
     against the point's resolution error at that N (|U*(N) − U*(2N)| of the square runs)."""
     if square is None or not len(square):
         return []
-    s = square.set_index(["D", "Wo", "N"]).mean_u_star
+    sq = square.set_index(["D", "Wo", "N"])
     rows = []
     for r in table_runs.itertuples():
         key = (r.D, r.Wo, r.N)
-        if key not in s.index:
+        if key not in sq.index:
             continue
         finer = (r.D, r.Wo, 2 * r.N)
-        res = abs(s[key] - s[finer]) if finer in s.index else math.nan
-        rows.append({"D": r.D, "Wo": r.Wo, "N": r.N, "square": s[key], "fitted": r.mean_u_star,
-                     "difference": r.mean_u_star - s[key], "resolution error at N": res,
-                     "within": bool(abs(r.mean_u_star - s[key]) <= res) if np.isfinite(res) else None})
+        res = abs(sq.mean_u_star[key] - sq.mean_u_star[finer]) if finer in sq.index else 0.0
+        tol = res + float(sq.stat_error_u_star[key]) + float(r.stat_error_u_star)
+        rows.append({"D": r.D, "Wo": r.Wo, "N": r.N, "square": sq.mean_u_star[key], "fitted": r.mean_u_star,
+                     "difference": r.mean_u_star - sq.mean_u_star[key],
+                     "resolution error at N": res if finer in sq.index else math.nan,
+                     "stat errors": float(sq.stat_error_u_star[key]) + float(r.stat_error_u_star),
+                     "within": bool(abs(r.mean_u_star - sq.mean_u_star[key]) <= tol)})
     if not rows:
         return []
     t = pd.DataFrame(rows).sort_values(["Wo", "D", "N"])
-    ok = t.dropna(subset=["resolution error at N"])
     return ["### Fitted box against the square box", "",
             "Mean U* of the same point, N and beats in the tier's fitted box and in the square box of the "
-            "convergence runs (equal h); the resolution error at N is |U*(N) − U*(2N)| of the square runs.", "",
+            "convergence runs (equal h); the resolution error at N is |U*(N) − U*(2N)| of the square runs (— at "
+            "their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: the "
+            "difference is within their sum.", "",
             t.to_markdown(index=False, floatfmt=".4f"), "",
-            f"{int(ok.within.sum())} of {len(ok)} differences with a finer square level are within that "
-            f"resolution error; the largest |difference| is {t.difference.abs().max():.4f}.", ""]
+            f"{int(t.within.sum())} of {len(t)} differences are within those errors; the largest |difference| is "
+            f"{t.difference.abs().max():.4f} (at D = {t.loc[t.difference.abs().idxmax(), 'D']:g}, Wo = "
+            f"{t.loc[t.difference.abs().idxmax(), 'Wo']:g}, N = {int(t.loc[t.difference.abs().idxmax(), 'N'])}).", ""]
 
 
 def cost_table(runs):

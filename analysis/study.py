@@ -118,7 +118,13 @@ STUDY = {
         "beats": Spec("number", 3.0, "fixed number of beats of every tier run; the mean is over the last one and "
                       "its change from the one before is the statistical error", **POSITIVE),
         "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
-                        lo=1)},
+                        lo=1),
+        "square_check": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}],
+                             "points also run in the square box (grid.height auto) at every resolved.n: the "
+                             "fitted box is checked against them in the tier's report",
+                             fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
+                                     "Wo": Spec("number", None, "Womersley number", **POSITIVE)},
+                             required=("D", "Wo"))},
     "report": {"verification": Spec("bool", True, "include the convergence and stability sections (runs those "
                                     "targets)")},
 }
@@ -163,10 +169,11 @@ def resolved_levels(res):
     return {k: n + ([nxt] if k in fine else []) for k in sorted(pts)}
 
 
-def resolved_keys(res, n):
-    """Solver keys of a tier run at grid size n (on top of the point's study config)."""
+def resolved_keys(res, n, height=None):
+    """Solver keys of a tier run at grid size n (on top of the point's study config); `height` replaces the
+    tier's box height (the square check: "auto")."""
     beats = float(res["beats"])
-    return {"grid.n": int(n), "grid.height": res["height"], "time.t_end": beats,
+    return {"grid.n": int(n), "grid.height": height or res["height"], "time.t_end": beats,
             "scene.beats.min": int(-(-beats // 1)), "scene.beats.average": 1}
 
 

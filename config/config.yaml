@@ -8,7 +8,8 @@ base:
     type: racetrack
     muscle: {k_m: auto}
     beats: {min: 4, tol: 0.05, average: 2, transient: 1}
-  grid: {n: 128}
+  grid: {n: 128, height: 0.625}     # the fitted box: 128 × 80 cells (the racetrack spans 0.8 × 0.45; 0.175 to its
+                                    # periodic image in y); measured against the square box: analysis/README.md
   time: {dt: auto, t_end: 21.0, checkpoint_every: 120.0}   # t_end = the maximum number of beats (a run that
                                   # is not periodic by then gets a batch-means interval over its last 20 beats)
   output: {every: 10}

@@ -6,7 +6,7 @@ base:
     type: racetrack
     muscle: {k_m: auto}
     beats: {min: 6, tol: 0.02, average: 3, transient: 2}
-  grid: {n: 512}
+  grid: {n: 512, height: 0.625}     # the fitted box: 512 × 320 cells
   time: {dt: auto, t_end: 30.0, checkpoint_every: 600.0}
   output: {every: 40}
 sweeps:

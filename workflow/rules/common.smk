@@ -84,3 +84,10 @@ def res_config(wc):
     """Solver config of a resolved-tier run (resolved.smk)."""
     res = config["resolved"]
     return run_config(config, wc.D, wc.Wo, res["stiffness"], resolved_keys(res, int(wc.n)), variant="resolved")
+
+
+def res_square_config(wc):
+    """Solver config of a resolved-tier run in the square box (the fitted-box check)."""
+    res = config["resolved"]
+    return run_config(config, wc.D, wc.Wo, res["stiffness"], resolved_keys(res, int(wc.n), "auto"),
+                      variant="resolved")

@@ -6,9 +6,9 @@ RES = config["resolved"]
 RES_LEVELS = resolved_levels(RES)
 RES_RUNS = [f"results/resolved/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}.nc" for (D, Wo), ns in RES_LEVELS.items()
             for n in ns]
-# square-box runs at the same N and beats (the convergence runs, 3 beats): the fitted box is checked against them
-RES_SQUARE = [f"results/convergence/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}_dts~{fmt(1.0)}.nc"
-              for (D, Wo), ns in RES_LEVELS.items() for n in ns]
+# the same points, N and beats in the square box: the fitted box is checked against them
+RES_SQUARE = [f"results/resolved/square/D~{fmt(p['D'])}_Wo~{fmt(p['Wo'])}_n~{n}.nc" for p in RES["square_check"]
+              for n in RES["n"]]
 RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
 
 
@@ -39,11 +39,33 @@ rule resolved_run:
         "../scripts/simulate.py"
 
 
+rule resolved_square_run:
+    output:
+        "results/resolved/square/D~{D}_Wo~{Wo}_n~{n}.nc",
+    log:
+        "results/logs/resolved/square_D~{D}_Wo~{Wo}_n~{n}.log",
+    benchmark:
+        "results/benchmarks/resolved/square_D~{D}_Wo~{Wo}_n~{n}.tsv"
+    wildcard_constraints:
+        n=r"\d+",
+    params:
+        solver=res_square_config,
+    threads: RES["threads"]
+    resources:
+        runtime=lambda wc: request_minutes(res_square_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(res_square_config(wc)),
+        mem_mb=lambda wc: memory_mb(res_square_config(wc)),
+    conda:
+        "../envs/heartpump.yaml"
+    script:
+        "../scripts/simulate.py"
+
+
 rule resolved_table:
     input:
         runs=RES_RUNS,
         default="results/tables/mean_velocity.csv",
-        square=lambda wc: existing(*RES_SQUARE),
+        square=RES_SQUARE,
         code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "claims.py")],
     output:
         table="results/tables/resolved.csv",
