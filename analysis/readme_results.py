@@ -19,11 +19,11 @@ def subsection(report, title):
     return m.group(1).strip() if m else ""
 
 
-def mean_table(df):
+def mean_table(df, min_rows=2):
     """Wo rows × D columns of mean U* ± error_u_star (base runs, stiffness 1); markers: † not reproducible,
     ‡ resolution error unknown, * not periodic (batch-means interval)."""
     b = df[(df.get("variant", "base") == "base") & (df.stiffness == 1.0)]
-    Ds = [D for D in sorted(b.D.unique()) if (b.D == D).sum() > 1]
+    Ds = [D for D in sorted(b.D.unique()) if (b.D == D).sum() >= min_rows]
     lines = ["| Wo \\ D | " + " | ".join(f"{D:g}" for D in Ds) + " |", "|---|" + "---|" * len(Ds)]
     for Wo in sorted(b.Wo.unique()):
         cells = []
@@ -57,10 +57,11 @@ def block(df, report, resolved=None):
     tiers = subsection(report, "The claims at both tiers")
     claims = section(report, "The paper's claims, decided from the data")
     if tiers and resolved is not None:
-        n = "/".join(sorted({str(x) for x in resolved.levels}, key=len))
-        out += [f"The resolved tier (`snakemake resolved`; each point at its own grid ladder, N = {n}; the report's "
-                "section *The resolved tier* gives the rule): resolved mean U* ± error:", "",
-                mean_table(resolved.assign(periodic_tolerance_met=1.0, reproducible=-1)), "",
+        ladders = sorted({str(x) for x in resolved.levels}, key=len)
+        n = ladders[0] + (f" (the `fine` points {ladders[-1]})" if len(ladders) > 1 else "")
+        out += [f"The resolved tier (`snakemake resolved`; each point on its own grid ladder, N = {n}, in the fitted "
+                "box; the report's section *The resolved tier* gives the rule): resolved mean U* ± error:", "",
+                mean_table(resolved.assign(periodic_tolerance_met=1.0, reproducible=-1), min_rows=1), "",
                 "The paper's claims at both tiers (`analysis/claims.py` on each table; the full rules and deciding "
                 "numbers are in `results/report.md`):", "", tiers.split("\n\nDeciding numbers")[0], ""]
     elif claims:
