@@ -21,9 +21,10 @@ MIN_REQUEST_MIN = 10
 # beats a periodic run takes beyond scene.beats.min before it stops: mean 5.6 beats at min 4 over the 55 Wo <= 3
 # runs of the default study (2026-12-17); a batch-statistics run always runs to time.t_end
 EXTRA_BEATS = 1.6
-# peak resident memory of one run: MEMORY_BASE_MB + MEMORY_PER_CELL_B per grid cell (measured, see
-# analysis/README.md), requested with MEMORY_MARGIN
-MEMORY_BASE_MB, MEMORY_PER_CELL_B, MEMORY_MARGIN = 220.0, 900.0, 1.5
+# peak resident memory of one run: MEMORY_BASE_MB + MEMORY_PER_CELL_B per grid cell, requested with MEMORY_MARGIN;
+# measured (Snakemake benchmark max_rss of the resolved tier's runs, 2026-12-17): 236 MB at 40 960 cells (N = 256,
+# fitted box), 397 MB at 163 840 (N = 512, fitted box)
+MEMORY_BASE_MB, MEMORY_PER_CELL_B, MEMORY_MARGIN = 185.0, 1300.0, 1.5
 
 
 def seconds_per_beat(n, table=None):
