@@ -49,8 +49,20 @@ def test_bad_sweep_config_refused(tmp_path):
     bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
                    "sweeps: {s: {D: [0.1], Wo: [-1.0], stiffness: [1.0]}}\n")
     p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad), "--replace-workflow-config")
-    assert p.returncode != 0
-    assert "Wo" in (p.stdout + p.stderr)
+    assert p.returncode == 2
+    assert "sweeps.s.Wo" in (p.stdout + p.stderr)
+
+
+@pytest.mark.parametrize("resolved,key", [("{n: [128]}", "resolved.n: needs at least two"),
+                                          ("{n: [256, 128]}", "resolved.n: must be strictly increasing"),
+                                          ("{height: 0.5}", "grid.height")])
+def test_bad_resolved_tier_refused_with_exit_2(tmp_path, resolved, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
+                   "sweeps: {s: {D: [0.1], Wo: [1.0], stiffness: [1.0]}}\n"
+                   f"resolved: {resolved}\n")
+    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad), "--replace-workflow-config")
+    assert p.returncode == 2 and key in p.stderr, p.stdout + p.stderr
 
 
 @pytest.fixture(scope="module")

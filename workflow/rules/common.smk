@@ -1,6 +1,7 @@
 # Validate the config first, then turn the named sweeps into one table of unique run points.
 import math
 import os
+import sys
 
 import pandas as pd
 from snakemake.utils import Paramspace
@@ -9,8 +10,13 @@ from analysis.cost import estimate_seconds, memory_mb, request_minutes
 from analysis.grid import fmt, run_config, sweep_table, variant_table
 from analysis.stability import rubber_band
 from analysis.study import default_n, resolve_study, resolved_keys
+from solver.schema import ConfigError
 
-config.update(resolve_study(config))     # every default filled; a bad key (study or solver) fails here
+try:                                      # every default filled; a bad key (study or solver) fails here
+    config.update(resolve_study(config))
+except ConfigError as _bad:               # exit 2 naming every bad key, as the solver's CLI does
+    sys.stderr.write("config error:\n  " + "\n  ".join(_bad.errors) + "\n")
+    sys.exit(2)
 POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
 paramspace = Paramspace(POINTS, filename_params="*")
 RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
