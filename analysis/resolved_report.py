@@ -123,10 +123,10 @@ def box_check(table_runs, square):
         return []
     t = pd.DataFrame(rows).sort_values(["Wo", "D", "N"])
     return ["### Fitted box against the square box", "",
-            "Mean U* of the same point, N and beats in the tier's fitted box and in the square box of the "
-            "convergence runs (equal h); the resolution error at N is |U*(N) − U*(2N)| of the square runs (— at "
-            "their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: the "
-            "difference is within their sum.", "",
+            "Mean U* of the same point, N and beats in the tier's fitted box and in the square box "
+            "(`resolved.square_check`, equal h); the resolution error at N is |U*(N) − U*(2N)| of the square runs "
+            "(NaN at their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: "
+            "the difference is within their sum.", "",
             t.to_markdown(index=False, floatfmt=".4f"), "",
             f"{int(t.within.sum())} of {len(t)} differences are within those errors; the largest |difference| is "
             f"{t.difference.abs().max():.4f} (at D = {t.loc[t.difference.abs().idxmax(), 'D']:g}, Wo = "
