@@ -66,7 +66,7 @@ rule resolved_table:
         runs=RES_RUNS,
         default="results/tables/mean_velocity.csv",
         square=RES_SQUARE,
-        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "claims.py")],
+        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "resolved_report.py", "claims.py")],
     output:
         table="results/tables/resolved.csv",
         section="results/resolved.md",
