@@ -9,11 +9,13 @@ from solver.run import prepare
 LAYOUTS = ["staggered", "collocated"]
 
 
-def tg_error(n, layout, t_end=1.0):
-    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": n, "length": 2 * np.pi, "layout": layout},
+def tg_error(n, layout, t_end=1.0, precision="float64"):
+    cfg = resolve({"scene": {"type": "taylor_green"},
+                   "grid": {"n": n, "length": 2 * np.pi, "layout": layout, "precision": precision},
                    "fluid": {"mu": 0.05}, "time": {"dt": float(2 * np.pi / n / 2), "t_end": t_end},
                    "output": {"every": 1000000}})
     scene, sim = prepare(cfg)
+    assert scene.model.fluid.u.dtype == np.dtype(precision)
     sim.run()
     rec = scene.recorders[0]
     rec(scene.model)

@@ -9,6 +9,7 @@ from solver import delta
 from solver.config import resolve
 from solver.grid import Grid
 from solver.run import prepare
+from test_fluid import tg_error
 
 LAYOUTS = ["staggered", "collocated"]
 
@@ -17,23 +18,10 @@ def with_precision(raw, precision):
     return {**raw, "grid": {**raw.get("grid", {}), "precision": precision}}
 
 
-def tg_error(n, layout, precision):
-    cfg = resolve({"scene": {"type": "taylor_green"}, "grid": {"n": n, "length": 2 * np.pi, "layout": layout,
-                                                               "precision": precision},
-                   "fluid": {"mu": 0.05}, "time": {"dt": float(2 * np.pi / n / 2), "t_end": 1.0},
-                   "output": {"every": 1000000}})
-    scene, sim = prepare(cfg)
-    assert scene.model.fluid.u.dtype == np.dtype(precision)
-    sim.run()
-    rec = scene.recorders[0]
-    rec(scene.model)
-    return rec.data["error_linf"][-1]
-
-
 @pytest.mark.parametrize("layout", LAYOUTS)
 def test_taylor_green_second_order_in_single_precision(layout):
-    e32 = [tg_error(n, layout, "float32") for n in (32, 64, 128)]
-    e64 = [tg_error(n, layout, "float64") for n in (32, 64, 128)]
+    e32 = [tg_error(n, layout, precision="float32") for n in (32, 64, 128)]
+    e64 = [tg_error(n, layout) for n in (32, 64, 128)]
     orders = np.log2(np.array(e32[:-1]) / np.array(e32[1:]))
     assert np.all(orders >= 1.9), (e32, orders)
     assert np.allclose(e32, e64, rtol=0.02), (e32, e64)    # the discretisation error, not round-off, up to N = 128
@@ -96,25 +84,19 @@ def test_racetrack_flow_and_leakage_match_double(tmp_path):
     assert a.velocity_x.dtype == np.float32 if "velocity_x" in a else True
 
 
-def test_single_precision_is_deterministic_and_resumes_bitwise():
+def test_single_precision_is_deterministic():
+    """Two float32 runs give the same bits (the bitwise continuation of a saved state is
+    tests/test_racetrack.py::test_state_round_trip_continues_bitwise, run in both precisions)."""
     cfg = resolve(with_precision({**RACETRACK, "time": {"t_end": 0.05}}, "float32"))
-    scene, sim = prepare(cfg)
-    m = scene.model
-    assert m.fluid.uh.dtype == np.complex64 and m.f.dtype == np.float32 and m.X.dtype == np.float64
-    for _ in range(30):
-        m.step(sim.dt)
-    state = m.state()
-    for _ in range(20):
-        m.step(sim.dt)
-    scene2, sim2 = prepare(cfg)
-    scene2.model.load_state(state)
-    for _ in range(20):
-        scene2.model.step(sim.dt)
-    assert np.array_equal(scene2.model.X, m.X) and np.array_equal(scene2.model.fluid.u, m.fluid.u)
-    scene3, _ = prepare(cfg)
-    for _ in range(50):
-        scene3.model.step(sim.dt)
-    assert np.array_equal(scene3.model.X, m.X) and np.array_equal(scene3.model.fluid.uh, m.fluid.uh)
+    models = []
+    for _ in range(2):
+        scene, sim = prepare(cfg)
+        for _ in range(50):
+            scene.model.step(sim.dt)
+        models.append(scene.model)
+    a, b = models
+    assert a.fluid.uh.dtype == np.complex64 and a.f.dtype == np.float32 and a.X.dtype == np.float64
+    assert np.array_equal(a.X, b.X) and np.array_equal(a.fluid.uh, b.fluid.uh)
 
 
 @pytest.mark.parametrize("raw", [rubber_band(64), {**RACETRACK, "scene": {**RACETRACK["scene"], "womersley": 30.0,

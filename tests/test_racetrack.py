@@ -125,14 +125,16 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert not ckpt.exists()
 
 
+@pytest.mark.parametrize("precision", ["float64", "float32"])
 @pytest.mark.parametrize("scheme", ["midpoint", "ab2", "ab3"])
-def test_state_round_trip_continues_bitwise(scheme):
+def test_state_round_trip_continues_bitwise(scheme, precision):
     """Model state saved after k steps and loaded into a fresh model continues exactly like the uninterrupted
     run (ab2: the kept −N(uⁿ⁻¹) is part of the state), and the force grid is zero between steps (the fluid
     step consumes it)."""
     from solver.config import resolve
     from solver.run import prepare
-    cfg = resolve({**BASE, "time": {"t_end": 0.05, "scheme": scheme}})
+    cfg = resolve({**BASE, "grid": {**BASE.get("grid", {}), "precision": precision},
+                   "time": {"t_end": 0.05, "scheme": scheme}})
     scene, sim = prepare(cfg)
     m = scene.model
     for _ in range(30):
