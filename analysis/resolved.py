@@ -27,7 +27,9 @@ from .convergence import richardson
 SAFETY = 1.25                 # Roache's factor for a three-grid study with the observed order
 ASSUMED_ORDER = 1.0           # formal order of the IB method (regularised delta), for a two-level check
 RICHARDSON, FINEST = "richardson (validated)", "finest level"
-REGIMES = {"Wo <= 3": lambda t: t[t.Wo <= 3.0 + 1e-9], "Wo >= 10": lambda t: t[t.Wo >= 10.0 - 1e-9]}
+TIER_MAX_WO, CHAOTIC_MIN_WO = 3.0, 10.0     # the periodic regime the tier refines (resolved.Wo <= this), the chaotic one
+REGIMES = {f"Wo <= {TIER_MAX_WO:g}": lambda t: t[t.Wo <= TIER_MAX_WO + 1e-9],
+           f"Wo >= {CHAOTIC_MIN_WO:g}": lambda t: t[t.Wo >= CHAOTIC_MIN_WO - 1e-9]}
 
 
 def estimate(ns, means, stat_error=0.0):

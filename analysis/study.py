@@ -7,6 +7,7 @@ from solver.config import COMMON, resolve
 from solver.schema import ConfigError, Spec, validate_tree
 
 from .grid import AXES, run_config, sweep_table, variant_table
+from .resolved import TIER_MAX_WO
 
 POSITIVE = {"lo": 0, "lo_open": True}
 D_MAP = [0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0, 17.8, 31.6, 56.2, 100.0, 178.0, 316.0, 562.0, 1000.0]
@@ -103,25 +104,28 @@ STUDY = {
     "resolved": {
         "D": Spec("list", [0.1, 1.0, 10.0, 100.0], "FHN diffusivities of the resolved tier (`snakemake resolved`)",
                   **POSITIVE),
-        "Wo": Spec("list", [0.1, 0.3, 0.8, 1.0, 3.0], "Womersley numbers of the tier (Wo <= 3: periodic flows; Wo >= 10 "
-                   "is chaotic and is not refined here)", **POSITIVE),
+        "Wo": Spec("list", [0.1, 0.3, 0.8, 1.0, 3.0], f"Womersley numbers of the tier (at most {TIER_MAX_WO:g}: the "
+                   "periodic flows, the only regime the tier's verdicts read; Wo >= 10 is chaotic and is not refined "
+                   "here)", lo=0, lo_open=True, hi=TIER_MAX_WO),
         "stiffness": Spec("number", 1.0, "stiffness multiplier of the tier", **POSITIVE),
         "n": Spec("list", [128, 256], "grid sizes of every point: at least two, increasing, a geometric ladder "
                   "(cells across the tube d/h = 0.1 n at the default geometry)", lo=16),
         "fine": Spec("records", [{"D": 0.1, "Wo": 1.0}, {"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 3.0},
                                  {"D": 100.0, "Wo": 3.0}],
-                     "points refined one level further (the next N of the ladder): the ones the claims hinge on",
+                     "points of the tier (of resolved.D × resolved.Wo) refined one level further (the next N of the "
+                     "ladder): the ones the claims hinge on",
                      fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
                              "Wo": Spec("number", None, "Womersley number", **POSITIVE)}, required=("D", "Wo")),
         "height": Spec("number_or_auto", 0.625, "grid.height of the tier's runs (box side in y; auto: square). 0.625 "
                        "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image", **POSITIVE),
         "beats": Spec("number", 3.0, "fixed number of beats of every tier run; the mean is over the last one and "
-                      "its change from the one before is the statistical error", **POSITIVE),
+                      "its change from the one before is the statistical error (so at least 2)", lo=2),
         "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
                         lo=1),
         "square_check": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}],
-                             "points also run in the square box (grid.height auto) at every resolved.n: the "
-                             "fitted box is checked against them in the tier's report",
+                             "points of the tier (of resolved.D × resolved.Wo) also run in the square box "
+                             "(grid.height auto) at every resolved.n: the fitted box is checked against them in the "
+                             "tier's report",
                              fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
                                      "Wo": Spec("number", None, "Womersley number", **POSITIVE)},
                              required=("D", "Wo"))},
@@ -140,7 +144,7 @@ def resolve_study(raw):
         unknown = set(ov["match"]) - set(AXES)
         if unknown:
             errors.append(f"overrides[{i}].match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
-    errors += ladder_errors(cfg["resolved"])
+    errors += integer_list_errors(cfg) + ladder_errors(cfg["resolved"]) + tier_point_errors(cfg["resolved"])
     if not errors:
         errors += point_errors(cfg) + resolved_errors(cfg)
     if errors:
@@ -148,8 +152,38 @@ def resolve_study(raw):
     return cfg
 
 
+def _whole(x):
+    return not isinstance(x, bool) and isinstance(x, (int, float)) and float(x).is_integer()
+
+
+def integer_list_errors(cfg):
+    """Grid-size lists hold whole numbers (int() would silently truncate 128.5 to 128)."""
+    lists = {"resolved.n": cfg["resolved"]["n"], "convergence.n": cfg["convergence"]["n"],
+             "convergence.fine_n": cfg["convergence"]["fine_n"], "stability.membrane.n": cfg["stability"]["membrane"]["n"]}
+    lists.update({f"convergence.cases[{i}].n": c["n"] for i, c in enumerate(cfg["convergence"]["cases"]) if c["n"]})
+    return [f"{key}: must be a list of whole numbers (grid sizes) (got {list(v)!r}; bad items "
+            f"{[x for x in v if not _whole(x)]!r})" for key, v in lists.items() if not all(_whole(x) for x in v)]
+
+
+def tier_point_errors(res):
+    """`fine` and `square_check` points must be points of the tier (resolved.D × resolved.Wo)."""
+    grid = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]}
+    return [f"resolved.{key}[{i}]: D={p['D']:g}, Wo={p['Wo']:g} is not a point of the tier; allowed: D in "
+            f"{list(res['D'])} (resolved.D) × Wo in {list(res['Wo'])} (resolved.Wo)"
+            for key in ("fine", "square_check") for i, p in enumerate(res[key])
+            if (float(p["D"]), float(p["Wo"])) not in grid]
+
+
+def next_rung(ns):
+    """The next grid size of a geometric ladder (ratio of its last two sizes; one size: doubled)."""
+    ns = [int(x) for x in ns]
+    return ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
+
+
 def ladder_errors(res):
     """The tier's grid sizes: at least two, strictly increasing, one ratio between neighbours."""
+    if not all(_whole(x) for x in res["n"]):
+        return []                                    # named by integer_list_errors
     n = [int(x) for x in res["n"]]
     if len(n) < 2:
         return [f"resolved.n: needs at least two grid sizes for a per-point estimate (got {n})"]
@@ -163,10 +197,9 @@ def ladder_errors(res):
 def resolved_levels(res):
     """{(D, Wo): [n, ...]} of the tier: every point on resolved.n, the `fine` points one level further."""
     n = [int(x) for x in res["n"]]
-    nxt = n[-1] * n[-1] // n[-2]
     fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
-    pts = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]} | fine
-    return {k: n + ([nxt] if k in fine else []) for k in sorted(pts)}
+    pts = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]}
+    return {k: n + ([next_rung(n)] if k in fine else []) for k in sorted(pts)}
 
 
 def resolved_keys(res, n, height=None):

@@ -46,4 +46,4 @@ resolved:                       # the resolved tier on a tiny ladder: two points
   n: [48, 96]
   fine: [{D: 100.0, Wo: 1.0}]
   height: 0.625
-  beats: 0.05
+  beats: 2.0                    # the least allowed: the error is the change between the last two beats

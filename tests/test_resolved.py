@@ -80,6 +80,23 @@ def test_bad_tier_configs_are_refused_naming_the_key():
     assert "resolved (height 0.5)" in msg and "grid.height" in msg
 
 
+@pytest.mark.parametrize("cfg,msg", [
+    ({"Wo": [10.0]}, "resolved.Wo: must be a list, each item a number in (0, 3.0]"),       # the verdicts read Wo <= 3
+    ({"square_check": [{"D": 5.0, "Wo": 1.0}]}, "resolved.square_check[0]: D=5, Wo=1 is not a point of the tier"),
+    ({"fine": [{"D": 0.1, "Wo": 0.5}]}, "resolved.fine[0]: D=0.1, Wo=0.5 is not a point of the tier"),
+    ({"n": [128.5, 257]}, "resolved.n: must be a list of whole numbers (grid sizes) (got [128.5, 257]"),
+    ({"beats": 1.5}, "resolved.beats: must be in [2, inf]"),                    # one beat: no statistical error
+])
+def test_tier_configs_the_tier_would_ignore_or_truncate_are_refused(cfg, msg):
+    assert msg in errors(cfg)
+
+
+def test_whole_grid_sizes_are_accepted_as_floats_and_other_grid_lists_are_checked_too():
+    assert resolved_levels(resolve_study({**BASE, "resolved": {"n": [128.0, 256.0]}})["resolved"])[(0.1, 0.3)] == [128, 256]
+    with pytest.raises(ConfigError, match=r"convergence\.n: must be a list of whole numbers"):
+        resolve_study({**BASE, "convergence": {"n": [64, 96.5]}})
+
+
 def test_levels_add_the_next_rung_to_fine_points():
     cfg = resolve_study(BASE)["resolved"]
     lv = resolved_levels(cfg)

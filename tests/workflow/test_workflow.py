@@ -55,7 +55,12 @@ def test_bad_sweep_config_refused(tmp_path):
 
 @pytest.mark.parametrize("resolved,key", [("{n: [128]}", "resolved.n: needs at least two"),
                                           ("{n: [256, 128]}", "resolved.n: must be strictly increasing"),
-                                          ("{height: 0.5}", "grid.height")])
+                                          ("{height: 0.5}", "grid.height"),
+                                          ("{Wo: [10.0]}", "resolved.Wo: must be a list, each item a number in (0, 3.0]"),
+                                          ("{square_check: [{D: 5.0, Wo: 1.0}]}", "resolved.square_check[0]"),
+                                          ("{fine: [{D: 0.1, Wo: 0.5}]}", "resolved.fine[0]"),
+                                          ("{n: [128.5, 257]}", "resolved.n: must be a list of whole numbers"),
+                                          ("{beats: 1.0}", "resolved.beats: must be in [2, inf]")])
 def test_bad_resolved_tier_refused_with_exit_2(tmp_path, resolved, key):
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
