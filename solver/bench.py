@@ -130,11 +130,11 @@ def phase_times(model, dt, steps):
 PHASES = ("fluid", "interpolation", "spreading", "forces", "FHN + muscles")
 
 
-def racetrack_case(n, threads, scheme, precision="float64", warm=20):
+def racetrack_case(n, threads, scheme, precision="float64", planner="estimate", warm=20):
     """The default racetrack (D = 100, Wo = 1, dt: auto) and its Simulation, after `warm` steps (compile, leave
     the start-up transient)."""
     cfg = resolve({"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0},
-                   "grid": {"n": n, "threads": threads, "precision": precision},
+                   "grid": {"n": n, "threads": threads, "precision": precision, "fft_planner": planner},
                    "time": {"t_end": 14.0, "scheme": scheme}})
     scene, sim = prepare(cfg)
     for _ in range(warm):
@@ -179,11 +179,11 @@ def fluid_kernel_times(fl, dt, steps):
     return out
 
 
-def racetrack_rows(n, threads, schemes, repeats, precisions=("float64",)):
-    """One row per (scheme, precision); their timing blocks alternate (side by side in one run), and the last
-    column is the median of the paired block ratios against the first."""
-    variants = [(s, p) for s in schemes for p in precisions]
-    cases = [racetrack_case(n, threads, s, p) for s, p in variants]
+def racetrack_rows(n, threads, schemes, repeats, precisions=("float64",), planners=("estimate",)):
+    """One row per (scheme, precision, FFTW planner); their timing blocks alternate (side by side in one run),
+    and the last column is the median of the paired block ratios against the first."""
+    variants = [(s, p, q) for s in schemes for p in precisions for q in planners]
+    cases = [racetrack_case(n, threads, s, p, q) for s, p, q in variants]
     steps = max(20, int(2e6 / n**2))
     samples = [[] for _ in cases]
     ffts = [[] for _ in cases]
@@ -204,7 +204,7 @@ def racetrack_rows(n, threads, schemes, repeats, precisions=("float64",)):
         kern = fluid_kernel_times(m.fluid, dt, steps)
         own = sum(v for k, v in kern.items() if k != "fluid step")
         dispatch = 100 * (kern["fluid step"] - own) / t_step
-        rows.append((n, threads, f"{variants[k][0]} {variants[k][1]}", m.structure.nb, 1e3 * t_step, 1e3 * t_fft,
+        rows.append((n, threads, " ".join(variants[k]), m.structure.nb, 1e3 * t_step, 1e3 * t_fft,
                      step_fft, *share, 100 - sum(share), per_beat, per_beat * t_step, sim.binding, ratio, dispatch))
     return rows
 
@@ -221,19 +221,21 @@ def main(argv=None):
                     help="time schemes of the racetrack rows (timed in alternating blocks)")
     ap.add_argument("--precision", nargs="+", default=["float64"], choices=["float64", "float32"],
                     help="grid precisions of the racetrack rows (timed in alternating blocks with the schemes)")
+    ap.add_argument("--planner", nargs="+", default=["estimate"], choices=["estimate", "measure"],
+                    help="FFTW planners of the racetrack rows (timed in alternating blocks with the schemes)")
     ap.add_argument("--no-membrane", action="store_true", help="only the racetrack table")
     args = ap.parse_args(argv)
     if not args.no_membrane:
         membrane_table(args)
     hdr = ("N", "threads", "scheme", "points", "ms/step", "FFT ms", "step/FFT", *(p + " %" for p in PHASES),
            "other %", "steps/beat", "s/beat", "dt set by",
-           f"speed-up vs {args.schemes[0]} {args.precision[0]} (paired median)", "fluid dispatch %")
+           f"speed-up vs {args.schemes[0]} {args.precision[0]} {args.planner[0]} (paired median)", "fluid dispatch %")
     print("\nRacetrack (D = 100, Wo = 1, dt: auto; medians of repeated blocks; phases timed alone, share of the step)\n")
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     for n in args.sizes:
         for th in args.threads:
-            for r in racetrack_rows(n, th, args.schemes, args.repeats, args.precision):
+            for r in racetrack_rows(n, th, args.schemes, args.repeats, args.precision, args.planner):
                 print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.2f} | "
                       + " | ".join(f"{x:.1f}" for x in r[7:13]) + f" | {r[13]} | {r[14]:.2f} | {r[15]} | {r[16]:.2f} "
                       f"| {r[17]:.1f} |")

@@ -22,6 +22,10 @@ COMMON = {
         "precision": Spec("string", "float64", "floating-point precision of the Eulerian state (velocity, spectral "
                           "velocity, grid forces, AB history, FFT plans); the structure, its forces, the FHN cable, "
                           "the dt: auto estimate and every reduction stay float64", choices=["float64", "float32"]),
+        "fft_planner": Spec("string", "estimate", "FFTW planner: estimate = plans chosen by FFTW's heuristics, the "
+                            "same in every process (a run is bitwise reproducible); measure = plans timed on this "
+                            "machine (cached as wisdom), which can differ from process to process and so change the "
+                            "round-off of a run (solver/README.md: reproducibility)", choices=["estimate", "measure"]),
         "threads": Spec("integer", 1, "threads of one run: FFTW plans and the numba grid loops (the workflow "
                         "passes the rule's threads; results agree with 1 thread to round-off)", lo=1, hi=64),
     },

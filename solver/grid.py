@@ -22,6 +22,12 @@ def _load_wisdom():
     _wisdom_loaded = True
 
 
+def _forget_wisdom():
+    global _wisdom_loaded
+    pyfftw.forget_wisdom()
+    _wisdom_loaded = False
+
+
 def _save_wisdom():
     try:
         os.makedirs(os.path.dirname(WISDOM), exist_ok=True)
@@ -37,6 +43,13 @@ LAYOUTS = ("staggered", "collocated")
 # grid.precision -> (real, complex) dtype of the Eulerian state (velocity, spectral velocity, grid forces, AB
 # history, FFT plans); the Lagrangian state, forces, FHN, the dt estimate and every reduction stay float64
 PRECISIONS = {"float64": (np.float64, np.complex128), "float32": (np.float32, np.complex64)}
+
+
+# grid.fft_planner -> FFTW planner flag. FFTW_MEASURE times candidate algorithms and keeps the fastest, so two
+# processes (or one machine under different load) can pick different algorithms, whose round-off differs: a
+# run is then not bitwise reproducible, and at the flows that amplify round-off its numbers change (measured:
+# solver/README.md). FFTW_ESTIMATE picks by a fixed cost model: the same plan in every process of a machine.
+PLANNERS = {"estimate": "FFTW_ESTIMATE", "measure": "FFTW_MEASURE"}
 
 
 FFT_PRIMES = (2, 3, 5, 7)
@@ -82,12 +95,15 @@ class Grid:
     u, v, p at the nodes; 'staggered' (MAC): p at the nodes, u at ((i+½)h, jh), v at (ih, (j+½)h).
     `offsets[c]` = (x, y) offset in units of h of velocity component c. `n` and `length` are the x values."""
 
-    def __init__(self, n, length=1.0, layout="staggered", threads=1, height=None, precision="float64"):
+    def __init__(self, n, length=1.0, layout="staggered", threads=1, height=None, precision="float64",
+                 planner="estimate"):
         if layout not in LAYOUTS:
             raise ValueError(f"unknown grid layout {layout!r}; choose one of {LAYOUTS}")
         if precision not in PRECISIONS:
             raise ValueError(f"unknown grid precision {precision!r}; choose one of {', '.join(PRECISIONS)}")
-        self.precision = precision
+        if planner not in PLANNERS:
+            raise ValueError(f"unknown FFTW planner {planner!r}; choose one of {', '.join(PLANNERS)}")
+        self.precision, self.planner = precision, planner
         self.real_dtype, self.complex_dtype = PRECISIONS[precision]
         self.layout, self.staggered = layout, layout == "staggered"
         self.threads = int(threads)                # FFTW plans and numba grid loops
@@ -163,8 +179,14 @@ class FFTPlans:
     single-thread plans side by side). Unnormalised (FFTW convention): the caller folds 1/(nx·ny) into its
     spectral update."""
 
-    def __init__(self, grid, real, spec, targets, flags=("FFTW_MEASURE",), threads=1):
-        _load_wisdom()
+    def __init__(self, grid, real, spec, targets, threads=1):
+        flags = (PLANNERS[grid.planner],)
+        if grid.planner == "estimate":
+            # FFTW reuses wisdom of at least the requested rigour, so measured wisdom in this process (a measure
+            # run built earlier) would leak into an estimate plan: forget it, and never load the cache
+            _forget_wisdom()
+        else:
+            _load_wisdom()
         before = pyfftw.export_wisdom()
         self.grid = grid
         self.real, self.spec = real, spec
@@ -182,7 +204,7 @@ class FFTPlans:
             self._inv_all = {name: pyfftw.FFTW(spec, out, axes=(1, 2), direction="FFTW_BACKWARD",
                                                flags=flags + ("FFTW_DESTROY_INPUT",), threads=threads)
                              for name, out in targets.items()}
-        if pyfftw.export_wisdom() != before:
+        if grid.planner == "measure" and pyfftw.export_wisdom() != before:
             _save_wisdom()
         self.count = 0
 

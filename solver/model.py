@@ -156,4 +156,5 @@ def box_lengths(cfg):
 
 def make_grid(cfg):
     g = cfg["grid"]
-    return Grid(g["n"], g["length"], g["layout"], g["threads"], height=box_height(g), precision=g["precision"])
+    return Grid(g["n"], g["length"], g["layout"], g["threads"], height=box_height(g), precision=g["precision"],
+                planner=g["fft_planner"])
