@@ -1,21 +1,29 @@
 """The cost model: wall seconds per beat of one racetrack run against the grid size N, measured, and the
-runtime requests derived from it. The one source of every cost constant of the workflow.
+runtime requests derived from it. The one source of every cost constant of the workflow; every solver default
+it needs (grid.n, time.t_end, scene.frequency, scene.beats.min, ...) is read from the solver's schema.
 
 SECONDS_PER_BEAT holds the medians measured by
 
     python -m solver.bench --sizes 64 128 256 512 --threads 1 --schemes ab3
 
-(the default racetrack, D = 100, Wo = 1, `dt: auto`, one core, ab3; steps per beat × ms per step). Between and
-beyond the measured sizes the cost is interpolated linearly in log N – log cost. The step count per beat is set
-by the structure's explicit limit (it grows with N), so the cost grows faster than N²: 64 → 512 is ×700.
-Runs at stiffer or more viscous settings take more steps per beat; REQUEST_MARGIN covers that and a busy
-machine in a runtime request."""
+(the default racetrack, D = 100, Wo = 1, f = 1, `dt: auto`, one core, ab3; steps per beat × ms per step). Between
+and beyond the measured sizes the cost is interpolated linearly in log N – log cost. The step count per beat is
+set by the structure's explicit limit (it grows with N), so the cost grows faster than N²: 64 → 512 is ×700.
+That limit does not depend on the beat frequency f, so a run at f takes 1/f of the f = 1 seconds per beat and
+its time.t_end (a time) holds t_end · f beats. Runs at stiffer or more viscous settings take more steps per beat;
+REQUEST_MARGIN covers that and a busy machine in a runtime request."""
 import math
 
 import numpy as np
 
+from solver.config import COMMON
+from solver.grid import y_cells
+from solver.scenes import SCENES
+from solver.schema import defaults
+
+from .grid import deep_merge
+
 SECONDS_PER_BEAT = {64: 0.99, 128: 4.04, 256: 33.09, 512: 706.58}
-MEASURED_WITH = "python -m solver.bench --sizes 64 128 256 512 --threads 1 --schemes ab3"
 REQUEST_MARGIN = 3.0          # runtime request = margin × estimate (+ MIN_REQUEST_MIN)
 MIN_REQUEST_MIN = 10
 # beats a periodic run takes beyond scene.beats.min before it stops: mean 5.6 beats at min 4 over the 55 Wo <= 3
@@ -25,6 +33,12 @@ EXTRA_BEATS = 1.6
 # measured (Snakemake benchmark max_rss of the resolved tier's runs, 2026-12-17): 236 MB at 40 960 cells (N = 256,
 # fitted box), 397 MB at 163 840 (N = 512, fitted box)
 MEMORY_BASE_MB, MEMORY_PER_CELL_B, MEMORY_MARGIN = 185.0, 1300.0, 1.5
+
+
+def filled(raw):
+    """A raw racetrack config with every key it does not give taken from the solver schema's defaults (the only
+    place they are written)."""
+    return deep_merge({**defaults(COMMON), "scene": defaults(SCENES["racetrack"].SCHEMA)}, raw)
 
 
 def seconds_per_beat(n, table=None):
@@ -45,32 +59,40 @@ def seconds_per_beat(n, table=None):
 
 
 def cells(raw):
-    """(cells in x, cells in y) of a raw solver config (grid.height: auto or absent = square)."""
-    g = raw.get("grid", {})
-    n, length, height = int(g.get("n", 128)), float(g.get("length", 1.0)), g.get("height", "auto")
-    return n, n if height in (None, "auto") else int(round(float(height) / (length / n)))
+    """(cells in x, cells in y) of a raw solver config (grid.height auto = square)."""
+    g = filled(raw)["grid"]
+    n = int(g["n"])
+    return n, n if g["height"] in (None, "auto") else y_cells(n, g["length"], g["height"])[0]
 
 
 def beat_seconds(raw, table=None):
     """Seconds per beat of one run: the square-box cost at its N, scaled by the cells (ny / nx: the step count
-    per beat is set by h, the work per step by the cells), divided by time.dt_scale."""
-    nx, ny = cells(raw)
-    return seconds_per_beat(nx, table) * ny / nx / float(raw.get("time", {}).get("dt_scale", 1.0))
+    per beat is set by h, the work per step by the cells), divided by time.dt_scale and by scene.frequency (a
+    beat lasts 1/f time units at the same step)."""
+    c = filled(raw)
+    nx, ny = cells(c)
+    return seconds_per_beat(nx, table) * ny / nx / float(c["time"]["dt_scale"]) / float(c["scene"]["frequency"])
+
+
+def max_beats(raw):
+    """The most beats a run can take: time.t_end (a time) × scene.frequency."""
+    c = filled(raw)
+    return float(c["time"]["t_end"]) * float(c["scene"]["frequency"])
 
 
 def run_seconds(raw, table=None):
-    """Upper-bound wall seconds of one racetrack run: its maximum beat count (time.t_end) × seconds per beat."""
-    return float(raw.get("time", {}).get("t_end", 1.0)) * beat_seconds(raw, table)
+    """Upper-bound wall seconds of one racetrack run: its maximum beat count × seconds per beat."""
+    return max_beats(raw) * beat_seconds(raw, table)
 
 
 def expected_beats(raw):
-    """Beats a run is expected to take: time.t_end for batch statistics or a fixed count (beats.min >= t_end),
-    else beats.min + EXTRA_BEATS (the default study's mean), at most t_end."""
-    t_end = float(raw.get("time", {}).get("t_end", 1.0))
-    beats = raw.get("scene", {}).get("beats", {})
-    if beats.get("statistics") == "batch":
-        return t_end
-    return min(t_end, float(beats.get("min", 3)) + EXTRA_BEATS)
+    """Beats a run is expected to take: all of max_beats for batch statistics or a fixed count (beats.min >=
+    max_beats), else beats.min + EXTRA_BEATS (the default study's mean), at most max_beats."""
+    c = filled(raw)
+    beats = c["scene"]["beats"]
+    if beats["statistics"] == "batch":
+        return max_beats(c)
+    return min(max_beats(c), float(beats["min"]) + EXTRA_BEATS)
 
 
 def estimate_seconds(raw, table=None):

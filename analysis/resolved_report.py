@@ -1,17 +1,19 @@
 """results/resolved.md: the resolved tier's report section, every number computed from its runs and tables.
 
-`markdown(default, table, runs, cfg, square=None)`: default = the default tier's mean_velocity table, table =
-analysis.resolved.table, runs = one row per tier run (analysis.reduce.run_row), cfg = the study's `resolved:`
-section, square = rows of square-box runs at the same N and beats (the convergence runs), for the box check."""
+`markdown(default, table, runs, study, square=None)`: default = the default tier's mean_velocity table, table =
+analysis.resolved.table, runs = one row per tier run (analysis.reduce.run_row), study = the resolved study config
+(analysis.study.resolve_study; its `resolved:` section is the tier's), square = rows of the square-box runs of
+`resolved.square_check` at the same N and beats (rule resolved_square_run), for the box check. Every run config
+it costs is built by analysis.study.resolved_keys, as the workflow builds the tier's runs."""
 import math
 import re
 
 import numpy as np
 import pandas as pd
 
-from . import cost, resolved
-
-DECIDE_LEVELS = 1        # what would decide: the next level of the ladder for each point left within errors
+from . import claims, cost, resolved
+from .grid import run_config
+from .study import next_rung, resolved_keys
 
 
 def _pm(v, e):
@@ -28,19 +30,22 @@ def _points(v, claim):
         if not m:
             continue
         Wo = float(m.group(1))
+        top = float(claims.D_PERISTALTIC)
         if claim.startswith("b"):
-            pts |= {(0.1, Wo), (100.0, Wo)}
+            pts |= {(float(claims.D_DSP), Wo), (top, Wo)}
         elif claim.startswith("c"):
             peak = re.search(r"peak near [\d.]+: Wo=([\d.e+-]+)", v.loc[v.claim == claim, "resolved_deciding"].iloc[0])
-            pts |= {(100.0, Wo)} | ({(100.0, float(peak.group(1)))} if peak else set())
+            pts |= {(top, Wo)} | ({(top, float(peak.group(1)))} if peak else set())
         else:
             other = re.search(r"D=([\d.e+-]+) [+-]", part)
-            pts |= {(100.0, Wo)} | ({(float(other.group(1)), Wo)} if other else set())
+            pts |= {(top, Wo)} | ({(float(other.group(1)), Wo)} if other else set())
     return sorted(pts)
 
 
-def deciding_runs(v, table, cfg):
-    """Per open claim a-c at the tier: the points within errors, the next grid size each needs, its cost."""
+def deciding_runs(v, table, study):
+    """Per open claim a-c at the tier: the points within errors, the next grid size each needs, its cost (the
+    tier's run config at that size, analysis.study.resolved_keys, priced by the cost model)."""
+    res = study["resolved"]
     rows = []
     for claim in ("a-signed", "a-magnitude", "b", "c-signed", "c-magnitude"):
         if claim not in set(v.claim) or v.loc[v.claim == claim, "resolved Wo <= 3"].iloc[0] != "unresolved":
@@ -51,11 +56,9 @@ def deciding_runs(v, table, cfg):
             if not len(r):
                 continue
             r = r.iloc[0]
-            ns = [int(x) for x in str(r.levels).split("/")]
-            n = ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
-            raw = {"grid": {"n": n, "height": cfg["height"]}, "time": {"t_end": cfg["beats"]},
-                   "scene": {"beats": {"min": int(math.ceil(cfg["beats"]))}}}
-            seconds += cost.estimate_seconds(raw)
+            n = next_rung(str(r.levels).split("/"))
+            seconds += cost.estimate_seconds(run_config(study, D, Wo, res["stiffness"], resolved_keys(res, n),
+                                                        variant="resolved"))
             need.append(f"D={D:g} Wo={Wo:g} at N={n} (error now {r.error_u_star:.3f}, a first-order level halves "
                         f"its resolution part)")
         if need:
@@ -64,11 +67,13 @@ def deciding_runs(v, table, cfg):
     return pd.DataFrame(rows)
 
 
-def wo10(default, cfg, target_half_width=0.05, stokes_cells=3.0):
+def wo10(default, study, target_half_width=0.05, stokes_cells=3.0):
     """What a decided Wo >= 10 verdict would need: `stokes_cells` grid cells in the Stokes layer and beats for a
     batch-means half-width of `target_half_width` (the size of the differences the Wo <= 3 claims turn on:
     0.25 |U*(100)| ≈ 0.03, and the D = 100 lead ≈ 0.1), from the default tier's measured half-widths (they
-    shrink as 1/√beats), and what it would cost."""
+    shrink as 1/√beats), and what it would cost: each point's tier run config (analysis.study.resolved_keys) at
+    that N for those beats + one transient beat, with batch statistics."""
+    res = study["resolved"]
     b = default[(default.get("variant", "base") == "base") & (default.Wo >= 10.0 - 1e-9) & np.isclose(default.stiffness, 1.0)]
     if not len(b) or "ci95_u_star" not in b:
         return []
@@ -86,23 +91,24 @@ def wo10(default, cfg, target_half_width=0.05, stokes_cells=3.0):
         while cells * n / n0 < stokes_cells:
             n *= 2
         beats = math.ceil(beats0 * (ci / target_half_width) ** 2)
-        raw = {"grid": {"n": n, "height": cfg["height"]}, "time": {"t_end": beats + 1},
-               "scene": {"beats": {"statistics": "batch"}}}
-        secs = len(g) * cost.estimate_seconds(raw)
+        keys = {**resolved_keys({**res, "beats": beats + 1}, n), "scene.beats.statistics": "batch"}
+        secs = sum(cost.estimate_seconds(run_config(study, r.D, Wo, r.stiffness, keys, variant="resolved"))
+                   for r in g.itertuples())
         total += secs
         out.append(f"- Wo = {Wo:g}: the Stokes layer has {cells:.2f} cells at N = {n0}; {stokes_cells:g} cells need "
                    f"N = {n}. The 95 % half-width is {ci:.3f} (median of {len(g)} points) over {beats0:g} beats; "
                    f"{target_half_width:g} needs about {beats} beats. {len(g)} points × {beats + 1} beats at N = {n} "
                    f"≈ {secs / 3600:,.0f} core-hours.")
     if total > 0:
-        out += ["", f"Together ≈ {total / 3600:,.0f} core-hours ({total / 3600 / 24:,.0f} core-days) in the fitted "
-            "box: a cluster's job, through the SLURM profile, not a workstation's."]
+        out += ["", f"Together ≈ {total / 3600:,.0f} core-hours ({total / 3600 / 24:,.0f} core-days) in the tier's "
+                f"box (grid.height {res['height']}): a cluster's job, through the SLURM profile, not a workstation's."]
     return out + [""]
 
 
 def box_check(table_runs, square):
     """Fitted against square box at equal N (equal h), same beats: mean U* of each pair and its difference
-    against the point's resolution error at that N (|U*(N) − U*(2N)| of the square runs)."""
+    against the point's resolution error at that N (|U*(N) − U*(next N)| of the square runs, the next N of their
+    ladder)."""
     if square is None or not len(square):
         return []
     sq = square.set_index(["D", "Wo", "N"])
@@ -111,7 +117,8 @@ def box_check(table_runs, square):
         key = (r.D, r.Wo, r.N)
         if key not in sq.index:
             continue
-        finer = (r.D, r.Wo, 2 * r.N)
+        above = sorted(n for (D, Wo, n) in sq.index if (D, Wo) == (r.D, r.Wo) and n > r.N)
+        finer = (r.D, r.Wo, above[0] if above else None)
         res = abs(sq.mean_u_star[key] - sq.mean_u_star[finer]) if finer in sq.index else 0.0
         tol = res + float(sq.stat_error_u_star[key]) + float(r.stat_error_u_star)
         rows.append({"D": r.D, "Wo": r.Wo, "N": r.N, "square": sq.mean_u_star[key], "fitted": r.mean_u_star,
@@ -124,8 +131,8 @@ def box_check(table_runs, square):
     t = pd.DataFrame(rows).sort_values(["Wo", "D", "N"])
     return ["### Fitted box against the square box", "",
             "Mean U* of the same point, N and beats in the tier's fitted box and in the square box "
-            "(`resolved.square_check`, equal h); the resolution error at N is |U*(N) − U*(2N)| of the square runs "
-            "(NaN at their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: "
+            "(`resolved.square_check`, rule `resolved_square_run`, equal h); the resolution error at N is "
+            "|U*(N) − U*(next N)| of the square runs (NaN at their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: "
             "the difference is within their sum.", "",
             t.to_markdown(index=False, floatfmt=".4f"), "",
             f"{int(t.within.sum())} of {len(t)} differences are within those errors; the largest |difference| is "
@@ -144,7 +151,8 @@ def cost_table(runs):
     return g.reset_index()
 
 
-def markdown(default, table, runs, cfg, square=None):
+def markdown(default, table, runs, study, square=None):
+    cfg = study["resolved"]
     v = resolved.verdicts(default, table)
     mv = resolved.moved(default, table)
     n_fine = sorted(set(table.n_finest))
@@ -173,13 +181,13 @@ def markdown(default, table, runs, cfg, square=None):
              .to_markdown(index=False), "", resolved.changed_sentence(v), "",
              "Deciding numbers at the resolved tier:", ""]
     lines += [f"- {r.claim}: {r.resolved_deciding}" for r in v[v.covered].itertuples()] + [""]
-    dec = deciding_runs(v, table, cfg)
+    dec = deciding_runs(v, table, study)
     if len(dec):
         lines += ["### What would decide the claims still open at Wo <= 3", "",
                   dec.to_markdown(index=False), "",
                   "Estimated from the cost model (`analysis/cost.py`); whether one level more decides depends on "
                   "the differences shrinking no faster than the errors.", ""]
-    lines += wo10(default, cfg)
+    lines += wo10(default, study)
     lines += box_check(runs, square)
     if "_raw" in runs:
         ct = cost_table(runs)

@@ -24,3 +24,32 @@ def test_run_and_request():
     assert cost.run_seconds(raw, toy) == pytest.approx(21 * 8.0 / 0.5)
     assert cost.request_minutes(raw, toy) == cost.MIN_REQUEST_MIN + math.ceil(cost.REQUEST_MARGIN * 336 / 60)
     assert cost.seconds_per_beat(128) == cost.SECONDS_PER_BEAT[128]       # the measured table itself
+
+
+def test_a_beat_at_frequency_f_takes_1_over_f_and_t_end_holds_t_end_f_beats():
+    toy = {64: 1.0, 128: 8.0}
+    raw = {"grid": {"n": 128}, "time": {"t_end": 3.0}, "scene": {"frequency": 2.0, "beats": {"min": 3}}}
+    assert cost.beat_seconds(raw, toy) == pytest.approx(4.0)               # same step, half the time per beat
+    assert cost.max_beats(raw) == pytest.approx(6.0)                        # t_end is a time: 6 beats at f = 2
+    assert cost.expected_beats(raw) == pytest.approx(3 + cost.EXTRA_BEATS)  # not capped at t_end = 3
+    assert cost.estimate_seconds(raw, toy) == math.ceil((3 + cost.EXTRA_BEATS) * 4.0)
+    batch = {"grid": {"n": 128}, "time": {"t_end": 10.0}, "scene": {"frequency": 0.5, "beats": {"statistics": "batch"}}}
+    assert cost.expected_beats(batch) == pytest.approx(5.0) and cost.beat_seconds(batch, toy) == pytest.approx(16.0)
+
+
+def test_defaults_come_from_the_solver_schema(monkeypatch):
+    """A changed schema default changes the cost: the model repeats none of them."""
+    from solver.config import COMMON
+    from solver.scenes import SCENES
+    sc = SCENES["racetrack"].SCHEMA
+    monkeypatch.setattr(COMMON["grid"]["n"], "default", 64)
+    monkeypatch.setattr(COMMON["time"]["t_end"], "default", 2.0)
+    monkeypatch.setattr(sc["beats"]["min"], "default", 1)
+    monkeypatch.setattr(sc["frequency"], "default", 0.5)
+    toy = {64: 1.0, 128: 8.0}
+    assert cost.cells({}) == (64, 64)
+    assert cost.max_beats({}) == pytest.approx(1.0)                         # 2 time units at f = 0.5
+    assert cost.expected_beats({}) == pytest.approx(1.0)                    # min(1 + 1.6, 1)
+    assert cost.beat_seconds({}, toy) == pytest.approx(2.0)
+    monkeypatch.setattr(COMMON["time"]["t_end"], "default", 20.0)
+    assert cost.expected_beats({}) == pytest.approx(1 + cost.EXTRA_BEATS)

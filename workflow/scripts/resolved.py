@@ -28,6 +28,8 @@ table.to_csv(snakemake.output.table, index=False)
 default = pd.read_csv(snakemake.input.default)
 square = rows_of(snakemake.input.square) if len(snakemake.input.square) else None
 with open(snakemake.output.section, "w") as fh:
-    fh.write(resolved_report.markdown(default, table, runs, snakemake.params.config, square) + "\n")
+    # the whole study config (resolved by common.smk): the report prices runs with the tier's own run configs;
+    # params.config (its `resolved:` section) makes a changed tier config rerun this rule
+    fh.write(resolved_report.markdown(default, table, runs, snakemake.config, square) + "\n")
 mean_ustar.vs_wo_tiers(snakemake.input.default, snakemake.output.table, list(snakemake.output.figure))
 logging.info("resolved tier: %d points from %d runs", len(table), len(runs))

@@ -1,0 +1,116 @@
+"""The resolved tier's report section (analysis/resolved_report.py): the points an open claim hinges on, the runs
+that would decide it and their cost from the tier's own run configs, the Wo >= 10 estimate, the fitted-box check
+and the cost table."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import cost, resolved, resolved_report as rr
+from analysis.grid import run_config
+from analysis.study import resolve_study, resolved_keys
+
+BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
+        "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}},
+        "resolved": {"D": [0.1, 10.0, 100.0], "Wo": [0.8, 3.0], "fine": [], "square_check": []}}
+
+
+def tier_rows(means, err, levels="128/256"):
+    return pd.DataFrame([{"D": D, "Wo": Wo, "stiffness": 1.0, "N": 256, "mean_u_star": m, "error_u_star": err,
+                          "variant": "base", "levels": levels} for (D, Wo), m in means.items()])
+
+
+# Wo = 0.8: D = 100 leads every D by far (decided); Wo = 3: D = 100 and D = 10 within errors (open), and
+# |U*(0.1)| against 0.25 |U*(100)| within errors there (decided at Wo = 0.8); the Wo = 0.8 peak against Wo = 3
+# within errors.
+TIER = tier_rows({(0.1, 0.8): 0.0, (10.0, 0.8): 0.0, (100.0, 0.8): 0.2,
+                  (0.1, 3.0): 0.04, (10.0, 3.0): 0.18, (100.0, 3.0): 0.19}, 0.01)
+DEFAULT = TIER.assign(N=128, error_u_star=1.0)
+
+
+def verdicts():
+    return resolved.verdicts(DEFAULT, TIER)
+
+
+def test_points_are_the_ones_left_within_errors():
+    v = verdicts()
+    assert rr._points(v, "a-signed") == [(10.0, 3.0), (100.0, 3.0)]          # Wo = 0.8 is decided: left out
+    assert rr._points(v, "b") == [(0.1, 3.0), (100.0, 3.0)]
+    assert rr._points(v, "c-signed") == [(100.0, 0.8), (100.0, 3.0)]        # the peak and the open Wo
+
+
+def hours(study, runs):
+    return sum(cost.estimate_seconds(run_config(study, D, Wo, 1.0, resolved_keys(study["resolved"], n),
+                                                variant="resolved")) for D, Wo, n in runs) / 3600
+
+
+def test_deciding_runs_are_the_next_rung_priced_with_the_tiers_run_config():
+    study = resolve_study(BASE)
+    dec = rr.deciding_runs(verdicts(), TIER, study).set_index("claim")
+    assert "a-signed" in dec.index and "c-signed" in dec.index
+    a = dec.loc["a-signed"]
+    assert a["runs that would decide it"].startswith("D=10 Wo=3 at N=512") and "D=100 Wo=3 at N=512" in \
+        a["runs that would decide it"]
+    # by hand: N = 512 in the fitted box (320 cells in y), 3 fixed beats
+    assert a["estimated core-hours"] == round(2 * math.ceil(3 * cost.SECONDS_PER_BEAT[512] * 320 / 512) / 3600, 1)
+    assert a["estimated core-hours"] == round(hours(study, [(10.0, 3.0, 512), (100.0, 3.0, 512)]), 1)
+    # the study's own base keys reach the estimate (a hand-built config would miss them): half the step, twice the cost
+    slow = resolve_study({**BASE, "base": {**BASE["base"], "time": {"dt_scale": 0.5}}})
+    assert rr.deciding_runs(verdicts(), TIER, slow).set_index("claim").loc["a-signed", "estimated core-hours"] == \
+        round(2 * hours(study, [(10.0, 3.0, 512), (100.0, 3.0, 512)]), 1) == 1.5
+    # a ladder of ratio 1.5: the next rung is ×1.5, not ×2
+    dec15 = rr.deciding_runs(verdicts(), TIER.assign(levels="128/192"), study).set_index("claim")
+    assert "D=100 Wo=3 at N=288" in dec15.loc["a-signed", "runs that would decide it"]
+
+
+def test_nothing_to_decide_when_every_claim_is_decided_or_not_covered():
+    decided = tier_rows({(0.1, 0.8): 0.0, (10.0, 0.8): 0.0, (100.0, 0.8): 0.2}, 0.001)
+    v = resolved.verdicts(decided.assign(error_u_star=1.0), decided)
+    assert rr.deciding_runs(v, decided, resolve_study(BASE)).empty
+
+
+def default_wo10(ci=0.2, cells=1.0):
+    return pd.DataFrame([{"D": D, "Wo": 10.0, "stiffness": 1.0, "N": 128, "variant": "base", "ci95_u_star": ci,
+                          "stokes_layer_cells": cells, "beats_in_mean": 20.0} for D in (0.1, 100.0)])
+
+
+def test_wo10_needs_three_stokes_cells_and_the_beats_for_the_half_width():
+    study = resolve_study(BASE)
+    text = "\n".join(rr.wo10(default_wo10(), study))
+    # 1 cell at N = 128: 3 cells need N = 512; half-width 0.2 over 20 beats -> 0.05 needs 20 × 16 = 320 beats
+    assert "3 cells need N = 512" in text and "needs about 320 beats" in text
+    per_run = math.ceil(321 * cost.SECONDS_PER_BEAT[512] * 320 / 512)           # + 1 transient beat, fitted box
+    assert f"≈ {2 * per_run / 3600:,.0f} core-hours" in text and "grid.height 0.625" in text
+    slow = resolve_study({**BASE, "base": {**BASE["base"], "time": {"dt_scale": 0.5}}})
+    assert f"≈ {4 * per_run / 3600:,.0f} core-hours" in "\n".join(rr.wo10(default_wo10(), slow))   # base keys count
+    assert "no estimate" in "\n".join(rr.wo10(default_wo10(ci=np.nan), study))
+    assert rr.wo10(default_wo10().assign(Wo=3.0), study) == []                 # no Wo >= 10 rows
+
+
+def run(D, N, m, e=0.001):
+    return {"D": D, "Wo": 1.0, "N": N, "mean_u_star": m, "stat_error_u_star": e}
+
+
+def test_box_check_takes_the_resolution_error_from_the_next_square_level():
+    fitted = pd.DataFrame([run(100.0, 128, 0.131), run(100.0, 192, 0.1205), run(0.1, 128, -0.09)])
+    square = pd.DataFrame([run(100.0, 128, 0.130), run(100.0, 192, 0.120), run(0.1, 128, -0.05)])
+    text = "\n".join(rr.box_check(fitted, square))
+    rows = [l for l in text.splitlines() if l.startswith("|") and "---" not in l][1:]
+    cells = {(float(c[0]), int(c[2])): c for c in ([x.strip() for x in l.strip("|").split("|")] for l in rows)}
+    assert float(cells[(100.0, 128)][6]) == pytest.approx(0.010)            # |U*(128) − U*(192)|, ladder ratio 1.5
+    assert cells[(100.0, 128)][8] == "True"                                 # 0.001 <= 0.010 + 0.002
+    assert cells[(100.0, 192)][6] == "nan"                                  # finest square level
+    assert cells[(100.0, 192)][8] == "True" and cells[(0.1, 128)][8] == "False"   # 0.0005 <= 0.002; 0.04 > 0.002
+    assert "2 of 3 differences are within those errors" in text and "D = 0.1, Wo = 1, N = 128" in text
+    assert rr.box_check(fitted, None) == [] and rr.box_check(fitted, square.assign(N=64)) == []
+
+
+def test_cost_table_measures_seconds_per_beat_at_the_runs_frequency():
+    raw = {"grid": {"n": 128, "height": 0.625}, "time": {"t_end": 3.0}, "scene": {"frequency": 2.0}}
+    runs = pd.DataFrame([{"N": 128, "seconds_per_step": 1e-3, "dt": 1e-4, "wall_time_s": 3600.0, "_raw": raw},
+                         {"N": 128, "seconds_per_step": 3e-3, "dt": 1e-4, "wall_time_s": 3600.0, "_raw": raw}])
+    t = rr.cost_table(runs).iloc[0]
+    assert t.runs == 2 and t.measured == pytest.approx(10.0)               # median of 5 and 15 s per beat
+    assert t.model == pytest.approx(cost.beat_seconds(raw)) and t.wall_h == pytest.approx(2.0)
+    assert t["measured / model"] == pytest.approx(10.0 / cost.beat_seconds(raw))
