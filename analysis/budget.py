@@ -14,20 +14,27 @@ import re
 import subprocess
 import sys
 import tempfile
+from collections import Counter
 
 import pandas as pd
 
 JOB = re.compile(r"^\s*rule (\w+):\s*$")
 RESOURCES = re.compile(r"^\s*resources: (.*)$")
+STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
+NOTHING = "Nothing to be done"
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def plan(target, configfile=None, pending=False):
-    """[(rule, resources dict)] of the jobs a dry run of `target` plans: in an empty working directory (the
-    whole target, as from a clean clone: optional inputs such as results/regime_map.md are absent), or with
-    `pending` in the current one without --forceall (what is left to run here)."""
+class UnreadablePlan(ValueError):
+    """Snakemake's dry-run text is not in the form `parse` reads (its wording changed?)."""
+
+
+def dry_run(target, configfile=None, pending=False):
+    """The text (stdout + stderr) of `snakemake TARGET -n`: in an empty working directory (the whole target, as
+    from a clean clone: optional inputs such as results/regime_map.md are absent), or with `pending` in the
+    current one (what is left to run here)."""
     configfile = os.path.abspath(configfile or os.path.join(ROOT, "config", "config.yaml"))
     cmd = [sys.executable, "-m", "snakemake", target, "-n", "--cores", "2", "-s", os.path.join(ROOT, "Snakefile"),
            "--configfile", configfile, "--replace-workflow-config"]
@@ -35,8 +42,28 @@ def plan(target, configfile=None, pending=False):
         out = subprocess.run(cmd + ([] if pending else ["-d", empty]), capture_output=True, text=True)
     if out.returncode != 0:
         raise SystemExit(f"snakemake {target} -n failed:\n{out.stderr[-2000:]}")
+    return out.stdout + out.stderr
+
+
+def job_stats(text):
+    """{rule: count} of the dry run's "Job stats:" table (its `total` row checked against the counts), or None
+    when the text has no such table."""
+    m = STATS.search(text)
+    if not m:
+        return None
+    rows = dict((k, int(v)) for k, v in (line.split() for line in m.group(1).strip().splitlines()))
+    total = rows.pop("total", None)
+    if total != sum(rows.values()):
+        raise UnreadablePlan(f"the dry run's job stats do not add up to their total ({rows}, total {total})")
+    return rows
+
+
+def parse(text):
+    """[(rule, resources dict)] of every job block of a dry-run text ("rule NAME:" ... "resources: k=v, ...").
+    Raises UnreadablePlan unless the blocks read account for every job of the text's job-stats table (or the
+    text says there is nothing to be done): a changed wording must not read as 0 core-hours."""
     jobs, rule = [], None
-    for line in (out.stdout + out.stderr).splitlines():
+    for line in text.splitlines():
         m = JOB.match(line)
         if m:
             rule = m.group(1)
@@ -46,7 +73,23 @@ def plan(target, configfile=None, pending=False):
             res = dict(kv.split("=", 1) for kv in m.group(1).split(", ") if "=" in kv)
             jobs.append((rule, res))
             rule = None
+    stats = job_stats(text)
+    if stats is None:
+        if NOTHING in text and not jobs:
+            return []
+        raise UnreadablePlan("cannot read the Snakemake dry run: no 'Job stats:' table and no "
+                             f"'{NOTHING}' (a changed Snakemake wording?); {len(jobs)} job blocks read")
+    read = dict(Counter(r for r, _ in jobs))
+    if read != stats:
+        raise UnreadablePlan("cannot read the Snakemake dry run: its job stats list "
+                             f"{stats}, the 'rule NAME:' ... 'resources:' blocks read give {read} (a changed "
+                             "Snakemake wording?)")
     return jobs
+
+
+def plan(target, configfile=None, pending=False):
+    """[(rule, resources dict)] of the jobs a dry run of `target` plans (`dry_run`, then `parse`)."""
+    return parse(dry_run(target, configfile, pending))
 
 
 def summarise(target, jobs, cores, configfile=None):
@@ -66,9 +109,13 @@ def main(argv=None):
     ap.add_argument("targets", nargs="*", default=["all"])
     ap.add_argument("--configfile", default=None)
     ap.add_argument("--cores", type=int, default=2)
-    ap.add_argument("--pending", action="store_true", help="only the jobs not yet done (no --forceall)")
+    ap.add_argument("--pending", action="store_true", help="only the jobs not yet done here (a dry run in the current "
+                    "directory instead of an empty one)")
     a = ap.parse_args(argv)
-    rows = [summarise(t, plan(t, a.configfile, a.pending), a.cores, a.configfile) for t in a.targets]
+    try:
+        rows = [summarise(t, plan(t, a.configfile, a.pending), a.cores, a.configfile) for t in a.targets]
+    except UnreadablePlan as e:
+        raise SystemExit(f"analysis.budget: {e}") from None
     print(pd.DataFrame(rows).to_markdown(index=False))
 
 
