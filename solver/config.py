@@ -5,8 +5,9 @@ from collections.abc import Hashable
 import yaml
 
 from .grid import fft_friendly, nearest_fft_heights, y_cells
+from .keys import conflicts
 from .scenes import SCENES
-from .schema import ConfigError, Spec, _Bad, defaults, validate_tree  # noqa: F401 (re-exported)
+from .schema import ConfigError, Spec, _Bad, defaults, given_keys, validate_tree  # noqa: F401 (re-exported)
 
 
 COMMON = {
@@ -31,7 +32,8 @@ COMMON = {
     },
     "fluid": {
         "rho": Spec("number", 1.0, "fluid density", lo=0, lo_open=True, units="M L-2"),
-        "mu": Spec("number", 0.01, "dynamic viscosity (the racetrack derives it from womersley)",
+        "mu": Spec("number", 0.01, "dynamic viscosity (racetrack: give this or scene.womersley, not both; the "
+                   "other is derived and recorded; by default μ is derived from scene.womersley)",
                    lo=0, lo_open=True, units="M T-1"),
         "kernel": Spec("string", "cosine", "regularised delta kernel", choices=["cosine", "peskin4"]),
         "mean_mode": Spec("string", "free", "k = 0 (box-mean) Fourier mode of the velocity: free = the net "
@@ -94,7 +96,8 @@ def check_grid(g):
 
 
 def resolve(raw):
-    """Validated, default-filled config dict, or ConfigError naming every bad key."""
+    """Validated, default-filled config dict, or ConfigError naming every bad key, and every given key the scene
+    would not use (solver/keys.py; derived values, e.g. the racetrack's μ or Wo, are filled in)."""
     errors = []
     if not isinstance(raw, dict):
         raise ConfigError([f"config: must be a mapping (got {type(raw).__name__})"])
@@ -112,6 +115,8 @@ def resolve(raw):
         errors.extend(check_grid(cfg["grid"]))
     if not errors and hasattr(module, "check"):
         errors.extend(module.check(cfg))
+    if not errors:                    # keys given explicitly (not defaults) that another key overrides or derives
+        errors.extend(conflicts(module, cfg, given_keys(raw)))
     if errors:
         raise ConfigError(errors)
     return cfg

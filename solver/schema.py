@@ -169,3 +169,18 @@ def _check_items(spec, key, value, errors):
         out[name] = validate_tree(spec.fields, item, where + ".", errors)
     return list(out.values()) if spec.type == "records" else out
 
+
+
+def given_keys(raw, prefix=""):
+    """The dotted keys the user wrote in `raw` (config file and --set overrides), before any default is filled:
+    every leaf, and every section (a 'mapping', 'records' or 'named' value counts as given with all below it).
+    What tells a key given explicitly from one filled by its schema default (config.conflicts)."""
+    out = set()
+    if not isinstance(raw, dict):
+        return out
+    for k, v in raw.items():
+        key = f"{prefix}{k}"
+        out.add(key)
+        if isinstance(v, dict):
+            out |= given_keys(v, key + ".")
+    return out

@@ -54,6 +54,16 @@ def check(cfg):
     return check_fhn(cfg["scene"]["fhn"])
 
 
+_NO_GRID = "the FHN cable alone: no grid, no fluid, no structure"
+# keys of the grid, the fluid and their outputs (grid.threads is accepted: the workflow passes it to every run)
+IGNORES = {**{f"grid.{k}": _NO_GRID for k in ("n", "length", "height", "layout", "precision")},
+           **{f"fluid.{k}": _NO_GRID for k in ("rho", "mu", "kernel", "mean_mode")},
+           "time.scheme": _NO_GRID + "; the cable has its own explicit step",
+           **{f"time.{k}": _NO_GRID + "; dt: auto is the cable's accuracy limit" for k in ("cfl", "safety", "u_scale")},
+           **{f"output.{k}": _NO_GRID + "; the cable's potentials are always stored"
+              for k in ("fields", "fields_every", "markers", "markers_every", "keep_last")}}
+
+
 def make_cable(D, f, dt_f):
     """Cable over the excitable region; pacemaker in cable fractions."""
     (e0, e1), (p0, p1) = f["excitable"], f["pacemaker"]

@@ -1,7 +1,7 @@
 """Scene `racetrack`: the electro-mechanical heart tube (paper Fig. Model_Geometry_Electro).
 
 Non-dimensional: box 1, ρ = 1, beat frequency f (default 1, so one beat is one time unit), μ from the
-Womersley number Wo = (d/2)√(2πfρ/μ). U* = U/(d·f). Positive along-tube velocity = the direction the
+Womersley number Wo = (d/2)√(2πfρ/μ) (or Wo from a given fluid.mu: derive()). U* = U/(d·f). Positive along-tube velocity = the direction the
 activation wave travels (pacemaker -> far end of the flexible section: +x at the bottom, −x at the top)."""
 import math
 from types import SimpleNamespace
@@ -12,7 +12,7 @@ from ..fhn import MuscleDriver
 from ..forces import Beams, Springs, Targets
 from ..grid import nearest_fft_heights
 from ..model import IBModel, box_lengths, make_grid
-from ..schema import Spec
+from ..schema import ConfigError, Spec
 from ..structure import Structure
 from . import racetrack_output
 from .fhn_cable import check_fhn, fhn_schema, make_cable
@@ -22,7 +22,8 @@ from .scene import Scene
 
 SCHEMA = {
     "D": Spec("number", 100.0, "FHN diffusivity D (sweep axis)", lo=0, lo_open=True, hi=1e4),
-    "womersley": Spec("number", 1.0, "Womersley number Wo = (d/2)√(2πfρ/μ) (sweep axis; sets fluid.mu)",
+    "womersley": Spec("number", 1.0, "Womersley number Wo = (d/2)√(2πfρ/μ) (sweep axis; sets fluid.mu; give "
+                      "this or fluid.mu, not both: the other is derived and recorded)",
                       lo=0, lo_open=True, hi=1e3),
     "stiffness": Spec("number", 1.0, "multiplier of the reference stretching and bending stiffness (sweep axis)",
                       lo=0, lo_open=True, hi=1e5),
@@ -86,6 +87,43 @@ SCHEMA = {
 def mu_from_womersley(womersley, d, frequency, rho):
     """Wo = (d/2)·√(ωρ/μ), ω = 2πf  ->  μ = ωρ(d/2)²/Wo² (the only place μ is derived)."""
     return 2 * math.pi * frequency * rho * (0.5 * d) ** 2 / womersley**2
+
+
+def womersley_from_mu(mu, d, frequency, rho):
+    """Wo = (d/2)·√(2πfρ/μ): the inverse of mu_from_womersley (fluid.mu given instead of scene.womersley)."""
+    return 0.5 * d * math.sqrt(2 * math.pi * frequency * rho / mu)
+
+
+AUTO_K_M = ("k_ref", "womersley_ref", "viscous_exponent")      # the keys of the auto rule of scene.muscle.k_m
+
+
+def derive(cfg, given):
+    """The keys of one quantity: μ from scene.womersley, or Wo from fluid.mu (whichever is given; both given:
+    refused), recorded in the resolved config; the auto k_m rule's keys only with k_m: auto; a perturbation seed
+    only with a perturbation. `given`: the dotted keys the user wrote (schema.given_keys)."""
+    sc, fl = cfg["scene"], cfg["fluid"]
+    d, f, rho = sc["diameter"], sc["frequency"], fl["rho"]
+    errs = []
+    if "fluid.mu" in given and "scene.womersley" in given:
+        errs.append(f"fluid.mu and scene.womersley: both set the viscosity (Wo = (d/2)√(2πfρ/μ); got fluid.mu = "
+                    f"{fl['mu']!r}, scene.womersley = {sc['womersley']!r}); give one of them")
+    elif "fluid.mu" in given:
+        wo = womersley_from_mu(fl["mu"], d, f, rho)
+        if not SCHEMA["womersley"]._in_range(wo):
+            errs.append(f"fluid.mu: gives Wo = (d/2)√(2πfρ/μ) = {wo:.6g}, outside scene.womersley's range "
+                        f"{SCHEMA['womersley'].range_text()} (got fluid.mu = {fl['mu']!r})")
+        else:
+            sc["womersley"] = wo
+    else:
+        fl["mu"] = mu_from_womersley(sc["womersley"], d, f, rho)
+    if sc["muscle"]["k_m"] != "auto":
+        errs += [f"scene.muscle.{k} and scene.muscle.k_m: scene.muscle.{k} sets the auto rule of k_m, which a given "
+                 f"k_m = {sc['muscle']['k_m']!r} replaces; give one of them" for k in AUTO_K_M
+                 if f"scene.muscle.{k}" in given]
+    if "scene.perturbation.seed" in given and sc["perturbation"]["amplitude"] <= 0:
+        errs.append("scene.perturbation.seed and scene.perturbation.amplitude: the seed is used only by a "
+                    "perturbation, and scene.perturbation.amplitude is 0; give both or neither")
+    return errs
 
 
 def muscle_k(sc, mu, rho):
@@ -180,9 +218,11 @@ def build_model(cfg):
     """The physics: grid, walls (springs + beams), held parts (targets), muscles and their FHN driver.
     Returns the IBModel and the parts its diagnostics need."""
     grid = make_grid(cfg)
-    sc, rho = cfg["scene"], cfg["fluid"]["rho"]
-    mu = mu_from_womersley(sc["womersley"], sc["diameter"], sc["frequency"], rho)
-    cfg["fluid"]["mu"] = mu          # resolved config records the μ actually used
+    sc, rho, mu = cfg["scene"], cfg["fluid"]["rho"], cfg["fluid"]["mu"]     # μ and Wo: derive() at resolve
+    wo = womersley_from_mu(mu, sc["diameter"], sc["frequency"], rho)
+    if not math.isclose(wo, sc["womersley"], rel_tol=1e-9):
+        raise ConfigError([f"fluid.mu and scene.womersley: disagree (fluid.mu = {mu!r} is Wo = {wo:.9g}, "
+                           f"scene.womersley = {sc['womersley']!r}): a config changed after config.resolve"])
     geo, st, idx = build_structure(cfg)
     ds, d = st.ds, sc["diameter"]
     S = sc["stretching_stiffness"] * sc["stiffness"]

@@ -7,6 +7,9 @@ from ..simulation import Recorder
 from .scene import Scene
 
 SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_open=True, units="L T-1")}
+NO_STRUCTURE = "fluid only, no structure"
+IGNORES = {"fluid.kernel": NO_STRUCTURE + " to spread or interpolate", "output.markers": NO_STRUCTURE,
+           "output.markers_every": NO_STRUCTURE, "time.safety": NO_STRUCTURE + ": dt: auto is the CFL limit alone"}
 
 
 def exact(grid, amplitude, nu, t):
