@@ -15,7 +15,10 @@ The per-point rule (`estimate`), on the levels' mean U* sorted by N (ratio r bet
    as its error.
 
 The statistical error of the finest level (its periodicity residual or batch-means half-width) is added in
-both branches, so `error_u_star` = resolution error + statistical error as at the default tier."""
+both branches, so `error_u_star` = resolution error + statistical error as at the default tier. Where the finest
+level has a second realisation (`resolved.replicate`: the `fine` points, from a perturbed initial wall), their
+spread is added too, and a point whose two realisations disagree beyond their statistical errors is marked
+reproducible = 0, so the claims it decides stay open (`realisations`)."""
 import math
 
 import numpy as np
@@ -61,24 +64,44 @@ def estimate(ns, means, stat_error=0.0):
     return out
 
 
-def table(rows):
-    """rows: one per run of the tier (analysis.reduce.run_row dicts, with N). Returns one row per point: the
-    finest level's row (its waveform measures) with mean_u_star / error_u_star replaced by the resolved value,
-    plus levels, level_means, level_stat_errors, branch, order, resolution_error, cells_across_tube of the
-    finest level and n_finest."""
+def realisations(fine, replicate):
+    """The finest level's two realisations (`fine`: its run row; `replicate`: the row of the same point, N and
+    config from a perturbed initial wall, or None). Returns replicate_mean_u_star, replicate_stat_error_u_star,
+    spread_u_star (|difference|, added to the point's error) and reproducible: 1 if the two intervals (mean ±
+    statistical error) overlap, 0 if not (the point is not periodic at that N: its claims stay open), -1 with
+    one realisation, as the default tier marks its Wo >= 10 points (analysis/errors.py)."""
+    if replicate is None:
+        return {"replicate_mean_u_star": math.nan, "replicate_stat_error_u_star": math.nan,
+                "spread_u_star": 0.0, "reproducible": -1}
+    m1, e1 = float(fine["mean_u_star"]), float(fine["stat_error_u_star"])
+    m2, e2 = float(replicate["mean_u_star"]), float(replicate["stat_error_u_star"])
+    gap = abs(m1 - m2)
+    known = all(np.isfinite([m1, e1, m2, e2]))
+    return {"replicate_mean_u_star": m2, "replicate_stat_error_u_star": e2, "spread_u_star": gap,
+            "reproducible": int(gap <= e1 + e2) if known else -1}
+
+
+def table(rows, replicates=()):
+    """rows: one per run of the tier (analysis.reduce.run_row dicts, with N); replicates: rows of second
+    realisations (same point and N, perturbed initial wall). Returns one row per point: the finest level's row
+    (its waveform measures) with mean_u_star / error_u_star replaced by the resolved value, plus levels,
+    level_means, level_stat_errors, branch, order, resolution_error, cells_across_tube of the finest level,
+    n_finest, and the finest level's realisations (`realisations`; their spread is added to error_u_star)."""
     df = pd.DataFrame(rows)
+    reps = {(float(r["D"]), float(r["Wo"]), float(r["stiffness"]), int(r["N"])): r for r in replicates}
     out = []
     for (D, Wo, s), g in df.groupby(["D", "Wo", "stiffness"]):
         g = g.sort_values("N")
         fine = g.iloc[-1].to_dict()
         e = estimate(g.N.values, g.mean_u_star.values, fine["stat_error_u_star"])
+        rep = realisations(fine, reps.get((float(D), float(Wo), float(s), int(fine["N"]))))
         fine.update({"variant": "base", "finest_mean_u_star": fine["mean_u_star"], "mean_u_star": e["value"],
-                     "error_u_star": e["error"], "resolution_error": e["resolution_error"], "branch": e["branch"],
+                     "error_u_star": e["error"] + rep["spread_u_star"], "resolution_error": e["resolution_error"],
+                     "branch": e["branch"],
                      "order": e["order"], "check_value": e["check_value"], "check_band": e["check_band"],
                      "n_finest": int(g.N.iloc[-1]), "levels": "/".join(str(int(n)) for n in g.N),
                      "level_means": "/".join(f"{x:+.4f}" for x in g.mean_u_star),
-                     "level_stat_errors": "/".join(f"{x:.4f}" for x in g.stat_error_u_star),
-                     "reproducible": -1})
+                     "level_stat_errors": "/".join(f"{x:.4f}" for x in g.stat_error_u_star), **rep})
         out.append(fine)
     return pd.DataFrame(out).sort_values(["Wo", "D"]).reset_index(drop=True)
 

@@ -170,11 +170,18 @@ def markdown(default, table, runs, study, square=None):
              mv.assign(default=[_pm(a, b) for a, b in zip(mv.mean_u_star_default, mv.error_u_star_default)],
                        resolved=[_pm(a, b) for a, b in zip(mv.mean_u_star, mv.error_u_star)],
                        overlap=mv.overlap.map({1: "yes", 0: "**no**", -1: "—"}),
+                       realisation_2=[_pm(a, b) if np.isfinite(a) else "—" for a, b in
+                                      zip(mv.replicate_mean_u_star, mv.replicate_stat_error_u_star)],
+                       reproducible=mv.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}),
                        sign=mv.sign_known.map({1: "known", 0: "open"}))
-             [["D", "Wo", "levels", "level_means", "branch", "order", "resolved", "default", "overlap", "sign"]]
+             [["D", "Wo", "levels", "level_means", "branch", "order", "realisation_2", "reproducible", "resolved",
+               "default", "overlap", "sign"]]
              .to_markdown(index=False, floatfmt=".2f"), "",
              "`overlap`: the default tier's interval and the resolved one overlap (no: the resolution moved the "
-             "point beyond both errors). `sign`: |resolved value| exceeds its error.", "",
+             "point beyond both errors). `sign`: |resolved value| exceeds its error. `realisation_2`: the finest "
+             "level's second realisation (perturbed initial wall; `resolved.replicate`), its spread added to the "
+             "resolved error; `reproducible` no: the two disagree beyond their statistical errors, the point is not "
+             "periodic at that N and the claims it decides stay open.", "",
              "### The claims at both tiers", "",
              v.assign(**{"resolved Wo <= 3": v["resolved Wo <= 3"].where(v.covered, "— (no tier runs)")})
              [["claim", "default", "default Wo <= 3", "default Wo >= 10", "resolved Wo <= 3"]]

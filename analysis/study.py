@@ -120,6 +120,10 @@ STUDY = {
                        "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image", **POSITIVE),
         "beats": Spec("number", 3.0, "fixed number of beats of every tier run; the mean is over the last one and "
                       "its change from the one before is the statistical error (so at least 2)", lo=2),
+        "replicate": Spec("bool", True, "a second realisation (perturbed initial wall, statistics.perturbation) "
+                          "of every `fine` point at its finest level: their spread is added to the point's error, "
+                          "and two realisations that disagree beyond their statistical errors mark the point not "
+                          "reproducible (its claims stay open)"),
         "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
                         lo=1),
         "square_check": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}],
@@ -200,6 +204,15 @@ def resolved_levels(res):
     fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
     pts = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]}
     return {k: n + ([next_rung(n)] if k in fine else []) for k in sorted(pts)}
+
+
+def resolved_replicates(res):
+    """{(D, Wo): n} of the tier's second realisations: the `fine` points at their finest level (none when
+    resolved.replicate is false)."""
+    if not res["replicate"]:
+        return {}
+    fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
+    return {k: ns[-1] for k, ns in resolved_levels(res).items() if k in fine}
 
 
 def resolved_keys(res, n, height=None):

@@ -1,4 +1,5 @@
 """The Snakemake workflow: lint, dry runs (default, paper, SLURM profile) and a real smoke study."""
+import json
 import os
 import subprocess
 import sys
@@ -183,6 +184,18 @@ def test_smoke_regime_map_target_and_its_report_section(smoke):
     assert "## Where the bifurcation is" in (res / "report.md").read_text()
 
 
+def grid_cells(ds):
+    """(nx, ny) of the grid a run was made on, from what every run stores (no fields needed): its grid.n and the
+    box height it recorded (ny·h of the grid it built, h = grid_length / grid_n)."""
+    n = int(ds.attrs["grid_n"])
+    return n, int(round(float(ds.attrs["box_height"]) * n / float(ds.attrs["grid_length"])))
+
+
+def test_grid_cells_reads_the_grid_from_a_run_without_fields():
+    ds = xr.Dataset(attrs={"grid_n": 128, "grid_length": 1.0, "box_height": 0.625})
+    assert grid_cells(ds) == (128, 80) and grid_cells(ds.assign_attrs(box_height=1.0)) == (128, 128)
+
+
 def test_smoke_resolved_target_and_its_report_section(smoke):
     """`snakemake resolved`: each point on its own ladder in the fitted box (ny = 0.625 n), the per-point table,
     the tier section with the claims at both tiers and the comparison figure; the next `snakemake` puts the
@@ -194,9 +207,15 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     t = pd.read_csv(res / "tables" / "resolved.csv")
     assert sorted(t.D) == [0.1, 100.0] and list(t.levels.sort_values()) == ["48/96", "48/96/192"]
     assert np.isfinite(t.mean_u_star).all() and np.isfinite(t.resolution_error).all()
-    assert (t.error_u_star.isna() | (t.error_u_star >= t.resolution_error)).all()   # + stat error (NaN at 0.05 beat)
+    assert np.isfinite(t.error_u_star).all() and (t.error_u_star > t.resolution_error).all()   # + stat error
     with xr.open_dataset(res / "resolved" / "runs" / "D~100.0_Wo~1.0_n~192.nc") as ds:
-        assert ds.attrs["box_height"] == 0.625 and ds.sizes.get("y", 120) == 120
+        assert grid_cells(ds) == (192, 120) and ds.attrs["box_height"] == 0.625
+    with xr.open_dataset(res / "resolved" / "replicate" / "D~100.0_Wo~1.0_n~192.nc") as ds:   # the fine point's
+        cfg_rep = json.loads(ds.attrs["config"])                                                  # 2nd realisation
+        assert grid_cells(ds) == (192, 120) and cfg_rep["scene"]["perturbation"]["amplitude"] > 0
+    fine, coarse = t.set_index("D").loc[100.0], t.set_index("D").loc[0.1]
+    assert fine.reproducible in (0, 1) and np.isfinite(fine.replicate_mean_u_star) and coarse.reproducible == -1
+    assert fine.spread_u_star == pytest.approx(abs(fine.finest_mean_u_star - fine.replicate_mean_u_star))
     section = (res / "resolved.md").read_text()
     assert "### The claims at both tiers" in section and "resolved Wo <= 3" in section
     assert (res / "figures" / "mean_ustar_vs_wo_resolved.png").stat().st_size > 1000

@@ -1,5 +1,6 @@
 """Snakemake adapter: the resolved tier's runs + the default table -> resolved.csv, results/resolved.md and the
-tier figure (+ the square-box convergence runs at the same N and beats, for the fitted-box check)."""
+tier figure (+ the second realisations of the `fine` points at their finest level, and the square-box runs at
+the same N and beats, for the fitted-box check)."""
 import json
 import logging
 
@@ -23,7 +24,9 @@ def rows_of(paths):
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 runs = rows_of(snakemake.input.runs)
-table = resolved.table(runs.drop(columns="_raw").to_dict("records"))
+replicates = rows_of(snakemake.input.replicates) if len(snakemake.input.replicates) else pd.DataFrame()
+table = resolved.table(runs.drop(columns="_raw").to_dict("records"),
+                       replicates.drop(columns="_raw", errors="ignore").to_dict("records"))
 table.to_csv(snakemake.output.table, index=False)
 default = pd.read_csv(snakemake.input.default)
 square = rows_of(snakemake.input.square) if len(snakemake.input.square) else None
