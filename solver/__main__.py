@@ -79,7 +79,7 @@ def movie(args):
     from .picture import NoMarkers
     try:
         frames = mv.make(args.run, args.out, fps=args.fps)
-    except (NoMarkers, mv.MissingExtra, ValueError, OSError) as e:
+    except (mv.NotARun, NoMarkers, mv.MissingExtra, ValueError, OSError) as e:
         print(f"error: {args.run}: {e}", file=sys.stderr)
         return EXIT_CONFIG
     print(f"wrote {args.out} ({frames} frames)", file=sys.stderr)

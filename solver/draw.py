@@ -15,6 +15,15 @@ COLOURS = {"rigid_outer": "k", "rigid_inner": "k", "flexible_outer": "r", "flexi
 def draw(cfg, out):
     if cfg["scene"]["type"] != "racetrack":
         raise SystemExit("draw: only scene.type = racetrack has a geometry figure")
+    fig = figure(cfg)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def figure(cfg):
+    """The geometry figure of a racetrack config, in the config's own lengths (the box is 0 ≤ x ≤ grid.length,
+    0 ≤ y ≤ its height: positions are not divided by the box side)."""
     geo, st, idx = build_structure(cfg)
     fig, ax = plt.subplots(figsize=(6.4, 6.4))
     fo, fi = st.groups["flexible_outer"], st.groups["flexible_inner"]
@@ -30,11 +39,9 @@ def draw(cfg, out):
     ax.set_xlim(0, Lx)
     ax.set_ylim(0, Ly)
     ax.set_aspect("equal")
-    ax.set_xlabel("x / L")
-    ax.set_ylabel("y / L")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
     ax.set_title(f"racetrack heart tube: {st.nb} points, {len(fo)} muscles, N = {cfg['grid']['n']}")
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+    return fig

@@ -2,6 +2,7 @@
 its muscles coloured by activation, the vorticity behind it when the run stored fields, and the U*(t) trace
 with a moving cursor. GIF through Pillow (a matplotlib dependency); MP4 through ffmpeg from the optional extra
 `movie` (imageio-ffmpeg, which ships an ffmpeg binary in its wheel)."""
+import json
 import os
 
 import matplotlib
@@ -17,6 +18,46 @@ from . import picture  # noqa: E402
 
 class MissingExtra(RuntimeError):
     """A writer needs an optional dependency."""
+
+
+class NotARun(ValueError):
+    """The file is not a racetrack run the movie can draw; the message names what is missing."""
+
+
+RACETRACK_VARS = ("u_star", "cable_time", "v")       # U*(t) and the station potentials the frames draw
+
+
+def check_run(ds):
+    """NotARun unless `ds` is a solver run (a `time` coordinate and the `config` attribute) of scene.type
+    racetrack with its series; picture.NoMarkers unless it stored markers."""
+    if "time" not in ds or "config" not in ds.attrs:
+        missing = " and no ".join(m for m, ok in (("`time` coordinate", "time" in ds),
+                                                  ("`config` attribute", "config" in ds.attrs)) if not ok)
+        raise NotARun(f"not a solver run: it has no {missing} (python -m solver run writes both)")
+    try:
+        stype = json.loads(ds.attrs["config"])["scene"]["type"]
+    except (ValueError, TypeError, KeyError):
+        raise NotARun("not a solver run: its `config` attribute is not a solver config") from None
+    if stype != "racetrack":
+        raise NotARun(f"a run of scene.type {stype}: the movie draws a racetrack run (its flexible walls, "
+                      "muscles and U*)")
+    missing = [v for v in RACETRACK_VARS if v not in ds]
+    if missing:
+        raise NotARun(f"not a complete racetrack run: no variable {', '.join(missing)}")
+    picture.groups(ds)                      # NoMarkers unless the run stored markers
+    absent = [w for w in picture.WALLS if w not in set(ds.group.values.astype(str))]
+    if absent:
+        raise NotARun(f"its markers have no structure group {', '.join(absent)}")
+
+
+def open_run(path):
+    """The run file as an xarray Dataset (close it: a context manager); NotARun when it is no NetCDF file."""
+    if not os.path.isfile(path):
+        raise NotARun("no such file")
+    try:
+        return xr.open_dataset(path)
+    except (ValueError, OSError) as e:
+        raise NotARun(f"not a NetCDF run file ({type(e).__name__}: {e})") from None
 
 
 def writer(out, fps):
@@ -35,9 +76,15 @@ def writer(out, fps):
 
 
 def make(run, out, fps=12, dpi=90):
-    """Write the movie of `run` (a NetCDF path) to `out`; returns the number of frames."""
-    ds = xr.open_dataset(run)
-    picture.groups(ds)                      # NoMarkers unless the run stored markers
+    """Write the movie of `run` (a NetCDF path) to `out`; returns the number of frames. NotARun or
+    picture.NoMarkers (nothing written) when the file is not a racetrack run that stored markers."""
+    w = writer(out, fps)                    # a bad --out or a missing extra before the file is read
+    with open_run(run) as ds:
+        check_run(ds)
+        return _make(ds, out, w, dpi)
+
+
+def _make(ds, out, w, dpi):
     frame = picture.box(ds)
     tm = ds.marker_time.values
     fields = "vorticity" in ds
@@ -65,7 +112,6 @@ def make(run, out, fps=12, dpi=90):
         cursor.set_xdata([tm[k], tm[k]])
         return []
     anim = animation.FuncAnimation(fig, draw, frames=len(tm), blit=False)
-    w = writer(out, fps)
     tmp = os.path.join(os.path.dirname(os.path.abspath(out)), "." + os.path.basename(out) + ".part"
                        + os.path.splitext(out)[1])
     try:
