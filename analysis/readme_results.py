@@ -1,6 +1,9 @@
 """Quote the study's results into README.md: the block between the `results:begin` and `results:end` markers is
-replaced by the mean-U* table with its errors (from results/tables/mean_velocity.csv) and the claims table and
-key lines of results/report.md. Nothing in the block is typed by hand.
+replaced by the mean-U* tables with their errors (from results/tables/mean_velocity.csv and, after `snakemake
+resolved`, results/tables/resolved.csv), the claims' verdicts evaluated afresh from those tables
+(analysis/claims.py; results/report.md must agree with them, else it is stale and nothing is written), the
+commit the quoted runs were made with, and key lines of the report. Nothing in the block is typed by hand: every
+number and every word about the study (beats, box, commit) comes from the tables.
 
     python -m analysis.readme_results [--readme README.md] [--results results]"""
 import argparse
@@ -9,6 +12,10 @@ import re
 
 import numpy as np
 import pandas as pd
+
+from . import claims, resolved as tier
+from .report import replicated_sentence
+from .resolved_report import tiers_table
 
 BEGIN, END = "<!-- results:begin (python -m analysis.readme_results) -->", "<!-- results:end -->"
 
@@ -19,11 +26,16 @@ def subsection(report, title):
     return m.group(1).strip() if m else ""
 
 
+def shown(df, min_rows=2):
+    """The rows a mean table shows (base runs, stiffness 1) and its D columns (D values with >= min_rows rows)."""
+    b = df[(df.get("variant", "base") == "base") & (df.stiffness == 1.0)]
+    return b, [D for D in sorted(b.D.unique()) if (b.D == D).sum() >= min_rows]
+
+
 def mean_table(df, min_rows=2):
     """Wo rows × D columns of mean U* ± error_u_star (base runs, stiffness 1); markers: † not reproducible,
-    ‡ resolution error unknown, * not periodic (batch-means interval)."""
-    b = df[(df.get("variant", "base") == "base") & (df.stiffness == 1.0)]
-    Ds = [D for D in sorted(b.D.unique()) if (b.D == D).sum() >= min_rows]
+    ‡ resolution error unknown, * not periodic (periodic_tolerance_met 0)."""
+    b, Ds = shown(df, min_rows)
     lines = ["| Wo \\ D | " + " | ".join(f"{D:g}" for D in Ds) + " |", "|---|" + "---|" * len(Ds)]
     for Wo in sorted(b.Wo.unique()):
         cells = []
@@ -40,40 +52,85 @@ def mean_table(df, min_rows=2):
     return "\n".join(lines)
 
 
+def not_periodic(df, min_rows=2):
+    """What the * of a mean table means, from its marked rows: their statistics (stat_method) and the beats in
+    their means (beats_in_mean); None when no shown row is marked."""
+    b, Ds = shown(df, min_rows)
+    b = b[b.D.isin(Ds) & (b.periodic_tolerance_met < 1)]
+    if not len(b):
+        return None
+    parts = []
+    for method, g in b.groupby(b.stat_method.str.replace("batch_means", "batch-means interval")):
+        beats = " or ".join(f"{x:g}" for x in sorted(g.beats_in_mean.unique()))
+        parts.append(f"{method} over {beats} beat{'' if (g.beats_in_mean == 1).all() else 's'}")
+    return "* not periodic (" + "; ".join(parts) + ")"
+
+
+def box_text(df):
+    """The box the table's runs were made in, from their recorded box_height."""
+    if "box_height" not in df or df.box_height.isna().all():
+        return "box height not recorded in the table"
+    h = sorted(set(df.box_height.dropna().round(10)))
+    return "box height " + " and ".join(f"{x:g}" for x in h) + " (grid.height)"
+
+
+def commit_text(tables):
+    """The commit the quoted runs were made with (their git_commit), or what the runs disagree on."""
+    commits = pd.concat([t["git_commit"] if "git_commit" in t else pd.Series(["not recorded"] * len(t))
+                         for t in tables], ignore_index=True).fillna("not recorded")
+    counts = commits.value_counts()
+    if len(counts) == 1:
+        return f"Every quoted run ({len(commits)} table rows) was made at commit `{counts.index[0]}`."
+    return (f"The quoted runs disagree on the commit they were made at: " +
+            ", ".join(f"`{c}` ({k} rows)" for c, k in counts.items()) + ".")
+
+
 def section(report, title):
     """The body of the report section `## title` (up to the next `## `)."""
     m = re.search(r"^## " + re.escape(title) + r"\n(.*?)(?=^## |\Z)", report, re.S | re.M)
     return m.group(1).strip() if m else ""
 
 
+def stale(report, fresh, where):
+    """SystemExit when the report holds a claims table that is not the fresh one (a report older than its tables)."""
+    if report and fresh not in report:
+        raise SystemExit(f"results/report.md: its {where} differ from claims.evaluate on the tables (a stale "
+                         "report: rerun snakemake before quoting it)")
+
+
 def block(df, report, resolved=None):
     n = ",".join(map(str, sorted(set(df.N))))
+    legend = "; ".join(x for x in [not_periodic(df), "† the two realisations disagree", "‡ resolution error unknown "
+                                   "(no convergence case at this Wo; statistical only)"] if x)
     out = [BEGIN, "", f"Quoted from `results/report.md` and `results/tables/mean_velocity.csv` of the default study "
-           f"(N = {n}, {len(df)} table rows). Mean U* ± error (resolution error of the nearest convergence case + "
-           "its statistical error: the 95 % batch-means half-width of a non-periodic run, the periodicity residual "
-           "of a periodic one); * not periodic (batch-means interval over 20 beats), † the two "
-           "realisations disagree, ‡ resolution error unknown (no convergence case at this Wo; statistical only):",
-           "", mean_table(df), ""]
-    tiers = subsection(report, "The claims at both tiers")
-    claims = section(report, "The paper's claims, decided from the data")
-    if tiers and resolved is not None:
+           f"(N = {n}, {box_text(df)}, {len(df)} table rows). Mean U* ± error (resolution error of the nearest "
+           "convergence case + its statistical error: the 95 % batch-means half-width of a non-periodic run, the "
+           f"periodicity residual of a periodic one); {legend}:", "", mean_table(df), ""]
+    stale(section(report, "The paper's claims, decided from the data"), claims.markdown(df), "claims")
+    if resolved is not None and len(resolved):
+        v = tier.verdicts(df, resolved)
+        table = tiers_table(v)
+        stale(subsection(report, "The claims at both tiers"), table, "claims at both tiers")
         ladders = sorted({str(x) for x in resolved.levels}, key=len)
         n = ladders[0] + (f" (the `fine` points {ladders[-1]})" if len(ladders) > 1 else "")
-        out += [f"The resolved tier (`snakemake resolved`; each point on its own grid ladder, N = {n}, in the fitted "
-                "box; the report's section *The resolved tier* gives the rule): resolved mean U* ± error:", "",
-                mean_table(resolved.assign(periodic_tolerance_met=1.0, reproducible=-1), min_rows=1), "",
+        mark = not_periodic(resolved, min_rows=1)
+        out += [f"The resolved tier (`snakemake resolved`; each point on its own grid ladder, N = {n}, "
+                f"{box_text(resolved)}; the report's section *The resolved tier* gives the rule): resolved mean U* "
+                f"± error{'; ' + mark if mark else ''}:", "",
+                mean_table(resolved, min_rows=1), "",
                 "The paper's claims at both tiers (`analysis/claims.py` on each table; the full rules and deciding "
-                "numbers are in `results/report.md`):", "", tiers.split("\n\nDeciding numbers")[0], ""]
-    elif claims:
+                "numbers are in `results/report.md`):", "", table, "", tier.changed_sentence(v), ""]
+    else:
+        table = claims.markdown(df)
         out += ["The paper's claims as computed by `analysis/claims.py` (report section *The paper's claims, "
-                "decided from the data*):", "", claims, ""]
+                "decided from the data*):", "", table, ""]
     regime = section(report, "Where the bifurcation is (`snakemake regime_map`)")
     if regime:
         keep = [l for l in regime.splitlines() if l.startswith("- Wo") or l.startswith("D_reach")]
         out += ["The bifurcation map (report section *Where the bifurcation is*, `snakemake regime_map`):", ""] + keep + [""]
-    stats = section(report, "Statistics where the flow is not periodic")
-    last = [l for l in stats.splitlines() if "replicated points" in l]
-    out += last + ([""] if last else []) + [END]
+    if "reproducible" in df and (df.reproducible >= 0).any():
+        out += [replicated_sentence(df), ""]
+    out += [commit_text([df] + ([resolved] if resolved is not None else [])), "", END]
     return "\n".join(out)
 
 

@@ -35,6 +35,7 @@ COLUMNS = {
     "first_step_s": ("s", "wall time of the first step (numba compilation when the cache is cold)"),
     "dt": ("T", "time step"),
     "cells_across_tube": ("1", "grid cells across the tube diameter d/h"),
+    "box_height": ("L", "side of the periodic box in y the run was made in (ny h; the square box: grid.length)"),
     "fhn_periodic": ("1", "1 if the FHN cable state repeated between the starts of the last two beats"),
     "fhn_state_change": ("1", "max |dv|, |dw| on the cable between the starts of the last two beats (-1: n/a)"),
     "active_pulses_last": ("1", "regions with v > 0.3 on the cable at the start of the last beat"),
@@ -78,6 +79,7 @@ def run_row(path):
                                       else os.path.dirname(path))}
         row.update({k: float(a[k]) if k in a else np.nan for k in COLUMNS})
         row["stop_reason"], row["stat_method"] = a["stop_reason"], a["stat_method"]
+        row["git_commit"] = a.get("git_commit", "unknown")          # the code the run was made with
         t, u = ds.time.values, ds.u_star.values
         n, first = int(a["beats_used"]), int(a["mean_first_beat"])
         T = 1.0 / cfg["scene"]["frequency"]

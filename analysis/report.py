@@ -169,7 +169,6 @@ def statistics(df):
                  replicate=[_pm(m, e) if np.isfinite(m) else "—" for m, e in
                             zip(b.replicate_mean_u_star, b.replicate_stat_error_u_star)],
                  reproducible=b.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}))
-    bad = int((b.reproducible == 0).sum())
     return ["## Statistics where the flow is not periodic", "",
             "Mean U* ± its statistical error (95 % batch-means half-width over the beats after the transient, "
             "or the periodicity residual; `stat_method`); a second "
@@ -177,7 +176,14 @@ def statistics(df):
             "the configured threshold. Reproducible: the two intervals overlap.", "",
             md_table(t, ["D", "Wo", "stiffness", "mean", "replicate", "reproducible", "beats_in_mean", "stat_method",
                          "resolution_error", "stokes_layer_cells", "grid_reynolds_max"]), "",
-            f"{bad} of {int((b.reproducible >= 0).sum())} replicated points are not reproducible.", ""]
+            replicated_sentence(b), ""]
+
+
+def replicated_sentence(df):
+    """How many of the replicated base points (reproducible 0 or 1) are not reproducible."""
+    b = df[df.variant == "base"] if "variant" in df else df
+    return (f"{int((b.reproducible == 0).sum())} of {int((b.reproducible >= 0).sum())} replicated points are not "
+            "reproducible.")
 
 
 def stimulus(df, stim_csv=None):

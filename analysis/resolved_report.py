@@ -151,6 +151,12 @@ def cost_table(runs):
     return g.reset_index()
 
 
+def tiers_table(v):
+    """The claims at both tiers (resolved.verdicts), as the report and the README block print them."""
+    return (v.assign(**{"resolved Wo <= 3": v["resolved Wo <= 3"].where(v.covered, "— (no tier runs)")})
+            [["claim", "default", "default Wo <= 3", "default Wo >= 10", "resolved Wo <= 3"]].to_markdown(index=False))
+
+
 def markdown(default, table, runs, study, square=None):
     cfg = study["resolved"]
     v = resolved.verdicts(default, table)
@@ -183,9 +189,7 @@ def markdown(default, table, runs, study, square=None):
              "resolved error; `reproducible` no: the two disagree beyond their statistical errors, the point is not "
              "periodic at that N and the claims it decides stay open.", "",
              "### The claims at both tiers", "",
-             v.assign(**{"resolved Wo <= 3": v["resolved Wo <= 3"].where(v.covered, "— (no tier runs)")})
-             [["claim", "default", "default Wo <= 3", "default Wo >= 10", "resolved Wo <= 3"]]
-             .to_markdown(index=False), "", resolved.changed_sentence(v), "",
+             tiers_table(v), "", resolved.changed_sentence(v), "",
              "Deciding numbers at the resolved tier:", ""]
     lines += [f"- {r.claim}: {r.resolved_deciding}" for r in v[v.covered].itertuples()] + [""]
     dec = deciding_runs(v, table, study)

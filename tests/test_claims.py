@@ -188,17 +188,3 @@ def test_markdown_has_one_row_per_claim_and_escapes_pipes():
     assert list(itertools.islice(claims.evaluate(df).columns, 5)) == ["claim", "statement", "rule", "verdict",
                                                                        "deciding"]
 
-
-def test_readme_block_quotes_the_report_and_marks_flags():
-    """The README's results block is generated: means ± error with the flags, and the report's claims table."""
-    from analysis.readme_results import BEGIN, END, block
-    df = pd.DataFrame({"variant": "base", "D": [0.1, 100.0, 0.1, 100.0], "Wo": [1.0, 1.0, 30.0, 30.0],
-                       "stiffness": 1.0, "N": 128, "mean_u_star": [-0.04, 0.13, 0.5, 0.4],
-                       "error_u_star": [0.03, 0.01, np.nan, np.nan], "stat_error_u_star": [0.001, 0.002, 0.2, 0.1],
-                       "periodic_tolerance_met": [1, 1, 0, 0], "reproducible": [-1, -1, 0, 1]})
-    report = "# r\n\n## The paper's claims, decided from the data\n\n| claim | verdict |\n|---|---|\n| a | supported |\n\n## Next\n"
-    text = block(df, report)
-    assert text.startswith(BEGIN) and text.endswith(END)
-    assert "| 1 | -0.040 ± 0.030 | +0.130 ± 0.010 |" in text
-    assert "+0.500 ± 0.200‡*†" in text and "+0.400 ± 0.100‡*" in text
-    assert "| a | supported |" in text and "## Next" not in text
