@@ -39,6 +39,18 @@ def _statistical(row):
     return str(row.get("stat_method", "")).startswith("batch")
 
 
+def dt_errors(conv):
+    """Per convergence case (D, Wo): the dt path's error of the mean U* at the auto dt (|mean − Richardson
+    limit| of the dt refinement at the default N; NaN without a dt path)."""
+    rows = []
+    for case, g in conv.groupby("case", sort=False):
+        parts = dict(p.split("=") for p in case.replace(" ", "").split(","))
+        dt_row = g[(g.path == "dt") & (g.level == 1.0)]
+        rows.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case,
+                     "error": float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else math.nan})
+    return pd.DataFrame(rows)
+
+
 def resolution_error(D, Wo, cases):
     """(error, case) for a point: the cases with the smallest Wo >= the point's Wo (the flow is harder to resolve
     at higher Wo: thinner Stokes layer, larger grid Reynolds number, so a case at higher Wo bounds it), among

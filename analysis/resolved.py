@@ -1,23 +1,20 @@
 """The resolved tier: every point at several grid sizes on a geometric ladder, a resolved value per point from
 its own levels, and the paper's claims decided from those values beside the default tier's.
 
-The per-point rule (`estimate`), on the levels' mean U* sorted by N (ratio r between neighbours):
+The per-point rule (`estimate`): the grid-convergence index of Roache, by the procedure of Celik et al. 2008
+(`analysis/gci.py`: the observed order from the finest three levels; Fs = 1.25 when they are monotone and the
+order is plausible, Fs = 3 at the formal order otherwise, or with two levels; *validated* only when a fourth,
+coarser level's estimate has the finest level inside its band). The resolved value is the finest level; its
+error is
 
-1. *Richardson, validated.* With three or more levels, the finest three (a, b, c) give an observed order
-   p = log((a − b)/(b − c)) / log r and the limit c + (c − b)/(r^p − 1) when the sequence is monotone and
-   0 < p <= MAX_ORDER (`analysis.convergence.richardson`); its error is SAFETY · |limit − c| (Roache's
-   grid-convergence index with the three-grid factor 1.25). It is trusted only if a level it did not use
-   confirms it: the same estimate made without the finest level (from the three levels below it, or, with
-   only two below it, with the IB method's formal order ASSUMED_ORDER = 1) must have the finest level inside
-   its error band SAFETY · |its limit − its finest level|.
-2. *Finest level* otherwise (two levels, a non-monotone sequence, an implausible order, or a coarser
-   estimate the finest level falls outside of): the finest level's mean, with the last difference |b − c|
-   as its error.
+    error_u_star = GCI band + dt error + the statistical errors of the levels the band used
+                   (+ the spread of the finest level's two realisations, where it has two)
 
-The statistical error of the finest level (its periodicity residual or batch-means half-width) is added in
-both branches, so `error_u_star` = resolution error + statistical error as at the default tier. Where the finest
-level has a second realisation (`resolved.replicate`: the `fine` points, from a perturbed initial wall), their
-spread is added too, and a point whose two realisations disagree beyond their statistical errors is marked
+The dt error is the point's nearest convergence case's dt-path error at the default N (the convergence study's
+`dt` path: `analysis.errors.dt_error`), an upper bound at the finer levels, whose auto dt is smaller. The
+statistical error of a level is its periodicity residual (periodic runs) or its batch-means half-width. Where the
+finest level has a second realisation (`resolved.replicate`: the `fine` points, from a perturbed initial wall),
+their spread is added, and a point whose two realisations disagree beyond their statistical errors is marked
 reproducible = 0, so the claims it decides stay open (`realisations`)."""
 import math
 
@@ -25,43 +22,28 @@ import numpy as np
 import pandas as pd
 
 from . import claims
-from .convergence import richardson
+from .gci import FS_THREE, gci
 
-SAFETY = 1.25                 # Roache's factor for a three-grid study with the observed order
-ASSUMED_ORDER = 1.0           # formal order of the IB method (regularised delta), for a two-level check
-RICHARDSON, FINEST = "richardson (validated)", "finest level"
+GCI_VALIDATED, GCI_THREE, GCI_OTHER = "GCI validated", "GCI, not validated", "GCI, Fs 3"
 TIER_MAX_WO, CHAOTIC_MIN_WO = 3.0, 10.0     # the periodic regime the tier refines (resolved.Wo <= this), the chaotic one
 REGIMES = {f"Wo <= {TIER_MAX_WO:g}": lambda t: t[t.Wo <= TIER_MAX_WO + 1e-9],
            f"Wo >= {CHAOTIC_MIN_WO:g}": lambda t: t[t.Wo >= CHAOTIC_MIN_WO - 1e-9]}
 
 
-def estimate(ns, means, stat_error=0.0):
-    """Resolved value of one point from its levels (grid sizes `ns`, their mean U*): a dict with value, error
-    (resolution + `stat_error`, the finest level's), resolution_error, branch, order, and check (the coarser
-    extrapolation's limit and band the finest level was tested against; NaN when there was none)."""
-    order = np.argsort(ns)
-    ns, m = np.asarray(ns, float)[order], np.asarray(means, float)[order]
-    if len(m) < 2:
-        raise ValueError("a resolved point needs at least two levels")
-    ratios = ns[1:] / ns[:-1]
-    if not np.allclose(ratios, ratios[0]):
-        raise ValueError(f"levels {ns.astype(int).tolist()} are not a geometric ladder")
-    r = float(ratios[0])
-    out = {"branch": FINEST, "value": m[-1], "resolution_error": abs(m[-1] - m[-2]), "order": math.nan,
-           "check_value": math.nan, "check_band": math.nan}
-    if len(m) >= 3:
-        if len(m) >= 4:
-            p_old, old = richardson(list(m[:-1]), r)
-        else:
-            p_old, old = ASSUMED_ORDER, m[-2] + (m[-2] - m[-3]) / (r**ASSUMED_ORDER - 1)
-        p, new = richardson(list(m), r)
-        if np.isfinite(p_old):
-            band = SAFETY * abs(old - m[-2])
-            out.update(check_value=old, check_band=band)
-            if np.isfinite(p) and abs(m[-1] - old) <= band:
-                out.update(branch=RICHARDSON, value=new, resolution_error=SAFETY * abs(new - m[-1]), order=p)
-    out["error"] = out["resolution_error"] + float(stat_error)
-    return out
+def estimate(ns, means, stat_errors=0.0, dt_error=0.0):
+    """Resolved value of one point from its levels (grid sizes `ns`, their mean U*, their statistical errors:
+    one per level, or one number for all): the `analysis.gci.gci` dict plus branch (GCI_VALIDATED: Fs 1.25 and
+    a level it did not use confirmed it; GCI_THREE: Fs 1.25, nothing left to confirm it; GCI_OTHER: Fs 3),
+    resolution_error (the GCI band), dt_error, stat_error (the levels used) and error (their sum)."""
+    order = np.argsort(np.asarray(ns, float))
+    stat = np.broadcast_to(np.asarray(stat_errors, float), (len(order),))[order]
+    g = gci(np.asarray(ns, float)[order], np.asarray(means, float)[order])
+    g["branch"] = (GCI_OTHER if g["fs"] != FS_THREE else GCI_VALIDATED if g["validated"] else GCI_THREE)
+    g["resolution_error"] = g["band"]
+    g["dt_error"] = float(dt_error)             # NaN (no convergence case bounds the point): error unknown
+    g["stat_error"] = float(np.sum(stat[-g["levels_used"]:]))
+    g["error"] = g["resolution_error"] + g["dt_error"] + g["stat_error"]
+    return g
 
 
 def realisations(fine, replicate):
@@ -81,24 +63,27 @@ def realisations(fine, replicate):
             "reproducible": int(gap <= e1 + e2) if known else -1}
 
 
-def table(rows, replicates=()):
+def table(rows, replicates=(), dt_errors=None):
     """rows: one per run of the tier (analysis.reduce.run_row dicts, with N); replicates: rows of second
     realisations (same point and N, perturbed initial wall). Returns one row per point: the finest level's row
     (its waveform measures) with mean_u_star / error_u_star replaced by the resolved value, plus levels,
     level_means, level_stat_errors, branch, order, resolution_error, cells_across_tube of the finest level,
-    n_finest, and the finest level's realisations (`realisations`; their spread is added to error_u_star)."""
+    n_finest, and the finest level's realisations (`realisations`; their spread is added to error_u_star).
+    dt_errors: callable (D, Wo) -> the point's dt error (None: 0)."""
     df = pd.DataFrame(rows)
     reps = {(float(r["D"]), float(r["Wo"]), float(r["stiffness"]), int(r["N"])): r for r in replicates}
     out = []
     for (D, Wo, s), g in df.groupby(["D", "Wo", "stiffness"]):
         g = g.sort_values("N")
         fine = g.iloc[-1].to_dict()
-        e = estimate(g.N.values, g.mean_u_star.values, fine["stat_error_u_star"])
+        dt = dt_errors(float(D), float(Wo)) if dt_errors else 0.0
+        e = estimate(g.N.values, g.mean_u_star.values, g.stat_error_u_star.values, dt)
         rep = realisations(fine, reps.get((float(D), float(Wo), float(s), int(fine["N"]))))
         fine.update({"variant": "base", "finest_mean_u_star": fine["mean_u_star"], "mean_u_star": e["value"],
                      "error_u_star": e["error"] + rep["spread_u_star"], "resolution_error": e["resolution_error"],
-                     "branch": e["branch"],
-                     "order": e["order"], "check_value": e["check_value"], "check_band": e["check_band"],
+                     "branch": e["branch"], "fs": e["fs"], "dt_error": e["dt_error"], "stat_error": e["stat_error"],
+                     "order": e["order"], "extrapolated": e["extrapolated"], "checks": e["checks"],
+                     "check_gap": e["check_gap"], "check_band": e["check_band"],
                      "n_finest": int(g.N.iloc[-1]), "levels": "/".join(str(int(n)) for n in g.N),
                      "level_means": "/".join(f"{x:+.4f}" for x in g.mean_u_star),
                      "level_stat_errors": "/".join(f"{x:.4f}" for x in g.stat_error_u_star), **rep})

@@ -10,51 +10,30 @@ from analysis import cost, resolved
 from analysis.study import resolve_study, resolved_levels
 from solver.config import ConfigError
 
-NS = [128, 256, 512, 1024]
+NS = [128, 192, 288, 432]
 
 
 def first_order(limit, c, ns):
     return [limit + c / n for n in ns]
 
 
-def test_richardson_branch_on_a_first_order_sequence_with_four_levels():
-    e = resolved.estimate(NS, first_order(0.1, 5.0, NS), stat_error=0.001)
-    assert e["branch"] == resolved.RICHARDSON and e["order"] == pytest.approx(1.0, abs=1e-9)
-    assert e["value"] == pytest.approx(0.1, abs=1e-12)
-    assert e["resolution_error"] == pytest.approx(1.25 * 5.0 / 1024, rel=1e-9)
-    assert e["error"] == pytest.approx(e["resolution_error"] + 0.001)
+def test_error_is_gci_band_plus_dt_plus_the_used_levels_statistical_errors():
+    stat = [0.004, 0.003, 0.002, 0.001]
+    e = resolved.estimate(NS, first_order(0.1, 5.0, NS), stat, dt_error=0.0007)
+    assert e["branch"] == resolved.GCI_VALIDATED and e["order"] == pytest.approx(1.0, abs=1e-9)
+    assert e["value"] == pytest.approx(0.1 + 5.0 / 432)                      # the finest level
+    assert e["resolution_error"] == pytest.approx(1.25 * (5.0 / 288 - 5.0 / 432) / 0.5)
+    assert e["stat_error"] == pytest.approx(0.003 + 0.002 + 0.001)          # the three levels the band used
+    assert e["error"] == pytest.approx(e["resolution_error"] + 0.0007 + 0.006)
 
 
-def test_richardson_branch_with_three_levels_checked_at_the_formal_order():
-    ns = NS[:3]
-    e = resolved.estimate(ns, [0.2 + 3.0 / n**1.5 for n in ns])         # order 1.5: inside the p = 1 band
-    assert e["branch"] == resolved.RICHARDSON and e["order"] == pytest.approx(1.5, abs=1e-9)
-    assert e["value"] == pytest.approx(0.2, abs=1e-12)
-
-
-def test_finest_branch_when_not_monotone():
-    m = [0.128, 0.130, 0.116]
-    e = resolved.estimate(NS[:3], m, 0.01)
-    assert e["branch"] == resolved.FINEST and e["value"] == 0.116
-    assert e["resolution_error"] == pytest.approx(0.014) and e["error"] == pytest.approx(0.024)
-
-
-def test_finest_branch_with_two_levels():
-    e = resolved.estimate([128, 256], [-0.057, -0.021])
-    assert e["branch"] == resolved.FINEST and e["value"] == -0.021 and e["resolution_error"] == pytest.approx(0.036)
-
-
-def test_finest_branch_when_the_unused_level_falls_outside_the_coarser_band():
-    # the three coarse levels converge at order 1 towards 0.0; the finest jumps far beyond that estimate's band
-    m = first_order(0.0, 5.0, NS[:3]) + [-0.05]
-    e = resolved.estimate(NS, m)
-    assert np.isfinite(e["check_value"]) and abs(m[-1] - e["check_value"]) > e["check_band"]
-    assert e["branch"] == resolved.FINEST and e["value"] == -0.05
-
-
-def test_finest_branch_when_the_order_is_implausible():
-    m = [1.0, 0.5, 0.5 - 0.5 / 2**6]               # ratio 64: order 6 > MAX_ORDER
-    assert resolved.estimate(NS[:3], m)["branch"] == resolved.FINEST
+def test_branches_three_levels_two_levels_and_a_rejected_fourth():
+    assert resolved.estimate(NS[:3], first_order(0.0, 1.0, NS[:3]))["branch"] == resolved.GCI_THREE
+    two = resolved.estimate(NS[:2], [-0.057, -0.021], [0.01, 0.02])
+    assert two["branch"] == resolved.GCI_OTHER and two["stat_error"] == pytest.approx(0.03)
+    assert two["error"] == pytest.approx(3 * 0.036 / 0.5 + 0.03)
+    rejected = resolved.estimate(NS, [0.0, 0.033, 0.043, 0.0511])
+    assert rejected["branch"] == resolved.GCI_OTHER and rejected["validated"] is False
 
 
 def test_ladder_must_be_geometric():

@@ -161,8 +161,8 @@ def vs_wo_tiers(default_csv, resolved_csv, outputs):
         ax.set_xlabel("Wo")
         ax.legend(fontsize=6)
     axes[0][0].set_ylabel("time-averaged " + USTAR)
-    fig.suptitle("resolved value: Richardson from the point's finest three levels where a coarser estimate "
-                 "confirms it, else its finest level ± the last difference", fontsize=7)
+    fig.suptitle("resolved value: the point's finest level ± its grid-convergence index (Celik et al. 2008) + dt "
+                 "and statistical errors", fontsize=7)
     fig.tight_layout()
     save(fig, outputs)
     return fig

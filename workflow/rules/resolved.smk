@@ -91,8 +91,9 @@ rule resolved_table:
         runs=RES_RUNS,
         replicates=RES_REPLICATES,
         default="results/tables/mean_velocity.csv",
+        convergence="results/tables/convergence.csv",
         square=RES_SQUARE,
-        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "resolved_report.py", "claims.py")],
+        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "resolved_report.py", "claims.py", "gci.py")],
     output:
         table="results/tables/resolved.csv",
         section="results/resolved.md",

@@ -7,7 +7,7 @@ import logging
 import pandas as pd
 import xarray as xr
 
-from analysis import resolved, resolved_report
+from analysis import errors, resolved, resolved_report
 from analysis.figures import mean_ustar
 from analysis.reduce import run_row
 
@@ -25,8 +25,10 @@ def rows_of(paths):
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 runs = rows_of(snakemake.input.runs)
 replicates = rows_of(snakemake.input.replicates) if len(snakemake.input.replicates) else pd.DataFrame()
+dt_cases = errors.dt_errors(pd.read_csv(snakemake.input.convergence))     # each point's nearest case's dt error
 table = resolved.table(runs.drop(columns="_raw").to_dict("records"),
-                       replicates.drop(columns="_raw", errors="ignore").to_dict("records"))
+                       replicates.drop(columns="_raw", errors="ignore").to_dict("records"),
+                       dt_errors=lambda D, Wo: errors.resolution_error(D, Wo, dt_cases)[0])
 table.to_csv(snakemake.output.table, index=False)
 default = pd.read_csv(snakemake.input.default)
 square = rows_of(snakemake.input.square) if len(snakemake.input.square) else None
