@@ -117,6 +117,13 @@ class Fluid:
         self.ax, self.ay = grid.ax.astype(grid.complex_dtype), grid.ay.astype(grid.complex_dtype)
         self._tables_dt = None
         self.mean_mode = mean_mode
+        # float32 grids: the k = 0 mode (the box mean) is kept and built up in float64, ū += Δt·mean(r) with
+        # mean(r) a float64 reduction of the right-hand side, and written into û and the inverse FFTs' input;
+        # the complex64 k = 0 mode would sum nx·ny values and every increment ΣF Δt/(ρ Lx Ly) in float32.
+        # float64 grids read the k = 0 mode of û (the same bits as before this was added).
+        self._exact_mean = grid.real_dtype != np.float64
+        self._mean = np.zeros(2)             # ūⁿ (float32 grids)
+        self._rmean = np.zeros(2)            # the box mean of the last right-hand side r (float32 grids)
 
     @property
     def mean_mode(self):
@@ -130,7 +137,10 @@ class Fluid:
 
     @property
     def box_mean_velocity(self):
-        """The k = 0 Fourier mode of uⁿ: the box average of each component (2-vector), read from û (O(1))."""
+        """The k = 0 Fourier mode of uⁿ: the box average of each component (2-vector, float64), read from û
+        (O(1)); on a float32 grid the float64 box mean kept beside û (_exact_mean)."""
+        if self._exact_mean:
+            return self._mean.copy()
         return self.uh[:, 0, 0].real.astype(np.float64) * self._scale
 
     def _tables(self, dt):
@@ -145,6 +155,9 @@ class Fluid:
         for i in range(2):
             self.plans.forward(i)
         self.uh[...] = self._c
+        if self._exact_mean:
+            self._mean[:] = self.u.mean(axis=(1, 2), dtype=np.float64)      # of the field as stored
+            self.uh[:, 0, 0] = self._mean / self._scale
 
     def _rhs(self, vel, force, mode=PLAIN, consume=False):
         has_f = force is not None
@@ -158,6 +171,8 @@ class Fluid:
         self._rows(kernel, vel[0], vel[1], fx, fy, self._real(1.0 / self.rho), has_f, self._r[0], self._r[1],
                    self._real(g.h), self._rowmax,
                    k1, k2, mode, consume)
+        if self._exact_mean:
+            self._rmean[:] = 0.0 if self._zero_mean else self._r.mean(axis=(1, 2), dtype=np.float64)
         self.plans.forward_all()
         if self._zero_mean:      # mean_mode zero: no net force on the box (the k = 0 mode of r̂)
             self._c[:, 0, 0] = 0.0
@@ -180,6 +195,8 @@ class Fluid:
         self.max_u = self._rhs(self.u, force, mode)
         self._rows(spectral_half, self.uh, self._c, self._c, self.ax, self.ay, self.inv_d2, self._visc_half,
                    self._real(0.5 * dt))
+        if self._exact_mean:                 # ū½ = ūⁿ + (Δt/2) mean(r), in float64
+            self._c[:, 0, 0] = self._mean + 0.5 * dt * self._rmean
         self.plans.inverse_all("u_half")
 
     def full_step(self, dt, force=None):
@@ -194,6 +211,10 @@ class Fluid:
         r = self._real
         self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, self.ax, self.ay,
                    self.inv_d2, self._grow, self._shrink, r(dt), r(self.rho), r(self._scale))
+        if self._exact_mean:                 # ūⁿ⁺¹ = ūⁿ + Δt mean(r), in float64
+            self._mean += dt * self._rmean
+            self.uh[:, 0, 0] = self._mean / self._scale
+            self._c[:, 0, 0] = self._mean
 
     def step(self, dt, force=None):
         """One step of the scheme chosen at construction (SCHEMES); `force` (f½ on the grid) is left zeroed.
@@ -227,13 +248,16 @@ class Fluid:
         self._count = min(self._count + 1, self._order - 1)
 
     def history(self):
-        """State beyond (û, u) the next step depends on (checkpoints)."""
+        """State beyond (û, u) the next step depends on (checkpoints): the AB history, the float64 box mean."""
+        out = {"mean": self._mean.copy()} if self._exact_mean else {}
         if self._keep is None:
-            return {}
-        return {"keep": self._keep.copy(), "slots": np.array([self._new, self._count]),
+            return out
+        return {**out, "keep": self._keep.copy(), "slots": np.array([self._new, self._count]),
                 "ab_dt": np.array(np.nan if self._ab_dt is None else self._ab_dt)}
 
     def load_history(self, s):
+        if self._exact_mean:
+            self._mean[:] = s["mean"] if "mean" in s else self.uh[:, 0, 0].real * self._scale
         if self._keep is None:
             return
         self._keep[...] = s["keep"]

@@ -66,22 +66,58 @@ RACETRACK = {"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0,
              "grid": {"n": 64}, "time": {"t_end": 0.5}, "output": {"every": 10}}
 
 
-def racetrack(precision, tmp_path, name, **time):
+def racetrack(precision, tmp_path, name, output=None, **time):
     from solver.run import run
     out = str(tmp_path / f"{name}.nc")
-    raw = with_precision({**RACETRACK, "time": {**RACETRACK["time"], **time}}, precision)
+    raw = with_precision({**RACETRACK, "time": {**RACETRACK["time"], **time},
+                          "output": {**RACETRACK["output"], **(output or {})}}, precision)
     run(resolve(raw), out)
     return xr.open_dataset(out)
 
 
 def test_racetrack_flow_and_leakage_match_double(tmp_path):
-    a, b = racetrack("float32", tmp_path, "f32"), racetrack("float64", tmp_path, "f64")
+    fields = {"fields": ["u"], "fields_every": 10, "keep_last": 0.05}     # the last few velocity fields
+    a, b = racetrack("float32", tmp_path, "f32", fields), racetrack("float64", tmp_path, "f64", fields)
+    assert (a.attrs["grid_precision"], b.attrs["grid_precision"]) == ("float32", "float64")
     assert a.attrs["dt"] == b.attrs["dt"]                          # the dt estimate is made in double
     assert float(np.abs(a.u_star - b.u_star).max()) < 1e-3
     from analysis.beats import summary
     da, db = float(summary(a)["area_drift"]), float(summary(b)["area_drift"])
     assert abs(da - db) <= 0.1 * abs(db), (da, db)                 # leakage unchanged within 10 %
-    assert a.velocity_x.dtype == np.float32 if "velocity_x" in a else True
+    assert a.velocity_x.shape == b.velocity_x.shape and a.velocity_x.shape[0] >= 2
+    assert float(np.abs(a.velocity_x - b.velocity_x).max()) <= 1e-3 * float(np.abs(b.velocity_x).max())
+
+
+@pytest.mark.parametrize("scheme", ["ab3", "midpoint"])
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_box_mean_is_reduced_and_built_up_in_double(scheme, layout):
+    """float32 grid: the box-mean velocity is the float64 mean of the stored field, and under mean_mode free
+    it builds up in double: a uniform push of Δt·f = 1e-7 per step on ū ≈ 1 (below the float32 resolution of
+    ū, so a complex64 k = 0 mode loses it) gives the box mean of the same float64 run. The flow is a random
+    shear u(y), v = 0, for which N = 0 exactly: the box mean grows by Δt·f per step, nothing else."""
+    from solver.fluid import Fluid
+    rng = np.random.default_rng(5)
+    g32, g64 = Grid(32, 1.0, layout, precision="float32"), Grid(32, 1.0, layout)
+    u0 = np.repeat((1.0 + 0.5 * rng.standard_normal((32, 1))), 32, axis=1).astype(np.float32)   # same in both
+    v0 = np.zeros_like(u0)
+    runs = []
+    for g in (g32, g64):
+        fl = Fluid(g, 1.0, 0.01, scheme=scheme)
+        fl.set_velocity(u0, v0)
+        runs.append(fl)
+    a, b = runs
+    assert a.box_mean_velocity.dtype == np.float64
+    assert np.allclose(a.box_mean_velocity, a.u.astype(np.float64).mean(axis=(1, 2)), rtol=0, atol=1e-15)
+    assert np.allclose(a.box_mean_velocity, b.box_mean_velocity, rtol=0, atol=1e-15)
+    dt, push = 1e-3, 1e-4
+    for _ in range(40):
+        for fl in runs:
+            f = fl.grid.real_array(2)
+            f[0] = push
+            fl.step(dt, f)
+    expect = b.box_mean_velocity
+    assert abs(expect[0] - u0.astype(np.float64).mean() - 40 * dt * np.float32(push)) < 1e-12
+    assert np.allclose(a.box_mean_velocity, expect, rtol=0, atol=1e-8), (a.box_mean_velocity - expect)
 
 
 def test_single_precision_is_deterministic():
