@@ -13,6 +13,7 @@ point whose `reproducible` == 0 it is open. Quantities without an error estimate
 fraction) are decided only beyond a stated factor. A claim made per Wo (or per D) is contradicted if any Wo is
 decidedly against, supported if all are decidedly for, else unresolved.
 """
+import math
 from itertools import combinations
 
 import numpy as np
@@ -115,10 +116,20 @@ def _val(magnitude):
     return (lambda r: abs(r.mean_u_star)) if magnitude else (lambda r: r.mean_u_star)
 
 
+def _point(r):
+    return {"variant": r.variant, "D": float(r.D), "Wo": float(r.Wo), "stiffness": float(r.stiffness),
+            "value": float(r.mean_u_star) if "mean_u_star" in r else math.nan, "error": float(r.err)}
+
+
 def _finish(parts):
+    """parts: (outcome, text) or (outcome, text, rows the comparison read). Returns the verdict, the deciding
+    text and the comparisons: one dict per part with its outcome (FOR / OPEN / AGAINST), text and points (the
+    rows it read: variant, D, Wo, stiffness, value, error; empty when a run was missing)."""
     if not parts:
         raise Missing("no runs the rule can use")
-    return _verdict([o for o, _ in parts]), "; ".join(s for _, s in parts)
+    comps = [{"outcome": p[0], "text": p[1], "points": [_point(r) for r in (p[2] if len(p) > 2 else [])]}
+             for p in parts]
+    return _verdict([p[0] for p in parts]), "; ".join(p[1] for p in parts), comps
 
 
 def claim_a(t, magnitude):
@@ -133,7 +144,7 @@ def claim_a(t, magnitude):
         res = [(*_decide(val(a) - val(b), a.err + b.err, _blocked(a, b)), b) for _, b in others.iterrows()]
         o, why, b = min(res, key=lambda x: (x[0], -val(x[2])))   # the worst case decides; ties: largest other
         parts.append((o, f"Wo={Wo:g}: {lab}(100)={_pm(val(a), a.err)} vs {'best other ' if o == FOR else ''}"
-                         f"D={b.D:g} {_pm(val(b), b.err)} [{why}]"))
+                         f"D={b.D:g} {_pm(val(b), b.err)} [{why}]", [a, b]))
     return _finish(parts)
 
 
@@ -146,7 +157,7 @@ def claim_b(t):
         o, why = _decide(LITTLE_FRACTION * abs(hi.mean_u_star) - abs(lo.mean_u_star),
                          lo.err + LITTLE_FRACTION * hi.err, _blocked(lo, hi))
         parts.append((o, f"Wo={Wo:g}: |U*(0.1)|={_pm(abs(lo.mean_u_star), lo.err)} vs {LITTLE_FRACTION:g}|U*(100)|="
-                         f"{_pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]"))
+                         f"{_pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]", [lo, hi]))
     return _finish(parts)
 
 
@@ -159,9 +170,9 @@ def claim_c(t, magnitude):
         raise Missing(f"no D=100 run with Wo in [{PEAK_WO / PEAK_WO_FACTOR:.2g}, {PEAK_WO * PEAK_WO_FACTOR:.2g}]")
     p = max((r for _, r in g[near].iterrows()), key=val)
     parts = [(_decide(val(p) - val(r), p.err + r.err, _blocked(p, r)), r) for _, r in g[~near].iterrows()]
-    parts = [(o, f"Wo={r.Wo:g}: {_pm(val(r), r.err)} [{why}]") for (o, why), r in parts]
-    verdict, text = _finish(parts)
-    return verdict, f"peak near {PEAK_WO:g}: Wo={p.Wo:g} {_pm(val(p), p.err)}; " + text
+    parts = [(o, f"Wo={r.Wo:g}: {_pm(val(r), r.err)} [{why}]", [p, r]) for (o, why), r in parts]
+    verdict, text, comps = _finish(parts)
+    return verdict, f"peak near {PEAK_WO:g}: Wo={p.Wo:g} {_pm(val(p), p.err)}; " + text, comps
 
 
 def _sweep(t, variant):
@@ -186,7 +197,7 @@ def claim_d_gain(t, variant, magnitude):
         o, why, r = min(res, key=lambda x: (x[0], -val(x[2])))
         parts.append((o, f"D={D:g} Wo={Wo:g}: gain at s={r.stiffness:g} "
                          f"{_pm(val(r) - val(ref), r.err + ref.err)} vs {GAIN_FRACTION:g}|U*(100)|={_pm(thr, e_thr)}"
-                         f" [{why}]"))
+                         f" [{why}]", [r, ref, peri]))
     return _finish(parts)
 
 
@@ -222,7 +233,8 @@ def claim_d_nonlinear(t, variant):
         else:
             o, why = OPEN, "a line fits within the errors" if ok.all() else "error unknown or not reproducible"
         parts.append((o, f"D={D:g} Wo={Wo:g}: best line misses by {z:.2f} x the errors; max(|residual| + "
-                         f"error)={dev.max():.3f}, fitted change {change:.3f} [{why}]"))
+                         f"error)={dev.max():.3f}, fitted change {change:.3f} [{why}]",
+                      [r for _, r in pts.iterrows()]))
     return _finish(parts)
 
 
@@ -235,7 +247,8 @@ def _more(t, col, d_more, d_less, factor, wos, name):
             parts.append((OPEN, f"Wo={Wo:g}: run missing"))
             continue
         o, why = _decide_ratio(hi[col], lo[col], factor, _blocked(hi, lo))
-        parts.append((o, f"Wo={Wo:g}: {name}({d_more:g})={hi[col]:.3g} vs {name}({d_less:g})={lo[col]:.3g} [{why}]"))
+        parts.append((o, f"Wo={Wo:g}: {name}({d_more:g})={hi[col]:.3g} vs {name}({d_less:g})={lo[col]:.3g} [{why}]",
+                      [hi, lo]))
     return _finish(parts)
 
 
@@ -246,7 +259,8 @@ def claim_f(t, col):
         r = _get(t, D_PERISTALTIC, Wo)
         why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(r[col]) else "value missing")
         o = OPEN if why else FOR if int(r[col]) == want else AGAINST
-        parts.append((o, f"Wo={Wo:g}: " + (why or f"{int(r[col])} peak(s), paper {want} [{WORD[o]}]")))
+        parts.append((o, f"Wo={Wo:g}: " + (why or f"{int(r[col])} peak(s), paper {want} [{WORD[o]}]"),
+                      [] if r is None else [r]))
     return _finish(parts)
 
 
@@ -257,7 +271,8 @@ def claim_g_remains(t):
         bf = np.nan if r is None else float(r.backflow_fraction)
         why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(bf) else "value missing")
         o = OPEN if why else FOR if bf >= BACKFLOW_PRESENT else AGAINST if bf < BACKFLOW_ABSENT else OPEN
-        parts.append((o, f"Wo={Wo:g}: backflow(100)={bf:.3g} [{why or WORD.get(o, 'between thresholds')}]"))
+        parts.append((o, f"Wo={Wo:g}: backflow(100)={bf:.3g} [{why or WORD.get(o, 'between thresholds')}]",
+                      [] if r is None else [r]))
     return _finish(parts)
 
 
@@ -327,19 +342,22 @@ def _claims():
 def evaluate(df):
     """Verdict per claim for a results table (one row per run, columns of mean_velocity.csv).
 
-    Returns a DataFrame with columns claim, statement, rule, verdict, deciding. A claim whose columns or runs
-    are missing is "unresolved" and its `deciding` says what is missing."""
+    Returns a DataFrame with columns claim, statement, rule, verdict, deciding, comparisons. A claim whose
+    columns or runs are missing is "unresolved" and its `deciding` says what is missing (comparisons: empty).
+    `comparisons` holds the data behind `deciding` (`_finish`): what decided, and which runs would decide
+    what is open, are read from it, never from the text."""
     t, rows = _prepare(df), []
     for cid, statement, rule, needs, fn in _claims():
         miss = [c for c in needs if c not in df.columns]
         try:
             if miss:
                 raise Missing("missing column " + ", ".join(miss))
-            verdict, deciding = fn(t)
+            verdict, deciding, comps = fn(t)
         except Missing as exc:
-            verdict, deciding = UNRESOLVED, str(exc)
-        rows.append({"claim": cid, "statement": statement, "rule": rule, "verdict": verdict, "deciding": deciding})
-    return pd.DataFrame(rows, columns=["claim", "statement", "rule", "verdict", "deciding"])
+            verdict, deciding, comps = UNRESOLVED, str(exc), []
+        rows.append({"claim": cid, "statement": statement, "rule": rule, "verdict": verdict, "deciding": deciding,
+                     "comparisons": comps})
+    return pd.DataFrame(rows, columns=["claim", "statement", "rule", "verdict", "deciding", "comparisons"])
 
 
 def markdown(df):

@@ -4,8 +4,8 @@ On levels refined by a constant ratio r (grid sizes N₁ < N₂ < N₃, means φ
 
 * ε₂₁ = φ₂ − φ₁, ε₃₂ = φ₃ − φ₂; the three levels are *monotone* when ε₂₁·ε₃₂ > 0 (Celik's s = +1),
   *oscillatory* when the differences change sign.
-* observed order p = |ln|ε₂₁/ε₃₂|| / ln r (Celik's eq. 3 with q(p) = 0 at a constant ratio), extrapolated value
-  φ_ext = (r^p φ₃ − φ₂)/(r^p − 1).
+* observed order p = |ln|ε₂₁/ε₃₂| + q(p)| / ln r (Celik's eqs. 3–4; q(p) = 0 at a constant ratio, solved by
+  fixed-point iteration otherwise; r the finer pair's ratio), extrapolated value φ_ext = (r^p φ₃ − φ₂)/(r^p − 1).
 * GCI_fine = Fs·|ε₃₂|/(r^p − 1): the band around the finest level φ₃ that holds the grid-converged value. It is
   written here in absolute form: U* passes through zero, so Celik's relative form |ε/φ₃| would be meaningless.
 
@@ -30,18 +30,43 @@ import math
 FS_THREE, FS_OTHER = 1.25, 3.0
 FORMAL_ORDER = 1.0
 PLAUSIBLE = (0.5, 3.0)
+LADDER_TOLERANCE = 0.05     # neighbour ratios within 5 % of each other: a √2 ladder of whole FFT-friendly sizes
+                            # (128/180/256: 1.406, 1.422) is one; Celik's q(p) term takes the unequal ratios
 
 
-def _fs3(phi, r):
-    """(p, Fs, band, extrapolated, monotone, plausible) of the last three values of phi (coarse to fine)."""
-    a, b, c = phi[-3:]
+def observed_order(phi, n):
+    """Celik's observed order of three levels (coarse to fine: grid sizes n, means phi) and the sign s of
+    ε₃₂/ε₂₁: p = |ln|ε₂₁/ε₃₂| + q(p)| / ln r₃₂ with q(p) = ln((r₃₂^p − s)/(r₂₁^p − s)) (here r₃₂ = n₃/n₂ is the
+    finer pair's ratio), by fixed-point iteration from q = 0; q = 0 at a constant ratio."""
+    (a, b, c), (n1, n2, n3) = phi, n
     e21, e32 = b - a, c - b
-    monotone = e21 * e32 > 0
-    p = abs(math.log(abs(e21 / e32))) / math.log(r) if e21 != 0 and e32 != 0 else math.nan
-    plausible = math.isfinite(p) and PLAUSIBLE[0] <= p <= PLAUSIBLE[1] and abs(e32) < abs(e21)
+    if e21 == 0 or e32 == 0:
+        return math.nan, 0.0
+    s = math.copysign(1.0, e21 * e32)
+    r_fine, r_coarse = n3 / n2, n2 / n1
+    p, q = 1.0, 0.0
+    for _ in range(100):
+        p_new = abs(math.log(abs(e21 / e32)) + q) / math.log(r_fine)
+        if abs(p_new - p) < 1e-12:
+            break
+        p = p_new
+        try:
+            q = math.log((r_fine**p - s) / (r_coarse**p - s))
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return math.nan, s
+    return p_new, s
+
+
+def _fs3(phi, n):
+    """(p, Fs, band, extrapolated, monotone, plausible) of the last three levels (coarse to fine)."""
+    a, b, c = phi[-3:]
+    r = n[-1] / n[-2]
+    p, s = observed_order(phi[-3:], n[-3:])
+    monotone = s > 0
+    plausible = math.isfinite(p) and PLAUSIBLE[0] <= p <= PLAUSIBLE[1] and abs(c - b) < abs(b - a)
     if monotone and plausible:
         rp = r**p
-        return p, FS_THREE, FS_THREE * abs(e32) / (rp - 1), (rp * c - b) / (rp - 1), monotone, plausible
+        return p, FS_THREE, FS_THREE * abs(c - b) / (rp - 1), (rp * c - b) / (rp - 1), monotone, plausible
     return p, FS_OTHER, _formal_band(b, c, r), math.nan, monotone, plausible
 
 
@@ -62,21 +87,21 @@ def gci(ns, means):
     n = [p[0] for p in pairs]
     phi = [p[1] for p in pairs]
     ratios = [b / a for a, b in zip(n, n[1:])]
-    if any(abs(x / ratios[0] - 1) > 1e-9 for x in ratios):
+    if min(ratios) <= 1 or max(ratios) / min(ratios) > 1 + LADDER_TOLERANCE:
         raise ValueError(f"levels {[int(x) for x in n]} are not a geometric ladder")
-    r = ratios[0]
+    r = ratios[-1]
     out = {"value": phi[-1], "order": math.nan, "extrapolated": math.nan, "monotone": None, "plausible": None,
            "validated": None, "check_band": math.nan, "check_gap": math.nan, "ratio": r}
     if len(phi) == 2:
         out.update(band=_formal_band(phi[0], phi[1], r), fs=FS_OTHER, levels_used=2,
                    checks=f"two levels: Fs {FS_OTHER:g} at the formal order {FORMAL_ORDER:g}")
         return out
-    p, fs, band, ext, mono, plaus = _fs3(phi, r)
+    p, fs, band, ext, mono, plaus = _fs3(phi, n)
     out.update(order=p, fs=fs, band=band, extrapolated=ext, monotone=mono, plausible=plaus, levels_used=3)
     checks = ["monotone" if mono else "oscillatory",
               f"p = {p:.2f} " + ("plausible" if plaus else f"outside [{PLAUSIBLE[0]:g}, {PLAUSIBLE[1]:g}]")]
     if len(phi) >= 4:
-        _, fs_c, band_c, _, _, _ = _fs3(phi[:-1], r)
+        _, fs_c, band_c, _, _, _ = _fs3(phi[:-1], n[:-1])
         gap = abs(phi[-1] - phi[-2])
         ok = fs_c == FS_THREE and gap <= band_c
         out.update(check_band=band_c, check_gap=gap, validated=ok)

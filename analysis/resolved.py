@@ -71,15 +71,18 @@ def table(rows, replicates=(), dt_errors=None):
     n_finest, and the finest level's realisations (`realisations`; their spread is added to error_u_star).
     dt_errors: callable (D, Wo) -> the point's dt error (None: 0)."""
     df = pd.DataFrame(rows)
-    reps = {(float(r["D"]), float(r["Wo"]), float(r["stiffness"]), int(r["N"])): r for r in replicates}
+    reps = {(r.get("variant", "base"), float(r["D"]), float(r["Wo"]), float(r["stiffness"]), int(r["N"])): r
+            for r in replicates}
+    if "variant" not in df:
+        df["variant"] = "base"
     out = []
-    for (D, Wo, s), g in df.groupby(["D", "Wo", "stiffness"]):
+    for (variant, D, Wo, s), g in df.groupby(["variant", "D", "Wo", "stiffness"]):
         g = g.sort_values("N")
         fine = g.iloc[-1].to_dict()
         dt = dt_errors(float(D), float(Wo)) if dt_errors else 0.0
         e = estimate(g.N.values, g.mean_u_star.values, g.stat_error_u_star.values, dt)
-        rep = realisations(fine, reps.get((float(D), float(Wo), float(s), int(fine["N"]))))
-        fine.update({"variant": "base", "finest_mean_u_star": fine["mean_u_star"], "mean_u_star": e["value"],
+        rep = realisations(fine, reps.get((variant, float(D), float(Wo), float(s), int(fine["N"]))))
+        fine.update({"variant": variant, "finest_mean_u_star": fine["mean_u_star"], "mean_u_star": e["value"],
                      "error_u_star": e["error"] + rep["spread_u_star"], "resolution_error": e["resolution_error"],
                      "branch": e["branch"], "fs": e["fs"], "dt_error": e["dt_error"], "stat_error": e["stat_error"],
                      "order": e["order"], "extrapolated": e["extrapolated"], "checks": e["checks"],
@@ -88,7 +91,12 @@ def table(rows, replicates=(), dt_errors=None):
                      "level_means": "/".join(f"{x:+.4f}" for x in g.mean_u_star),
                      "level_stat_errors": "/".join(f"{x:.4f}" for x in g.stat_error_u_star), **rep})
         out.append(fine)
-    return pd.DataFrame(out).sort_values(["Wo", "D"]).reset_index(drop=True)
+    return pd.DataFrame(out).sort_values(["variant", "Wo", "D", "stiffness"]).reset_index(drop=True)
+
+
+def third_beat_mean(beat_means):
+    """The mean U* of a run's third beat: where the former tier (3 fixed beats, the last one's mean) stopped."""
+    return float(beat_means[2]) if len(beat_means) >= 3 else math.nan
 
 
 def verdicts(default, resolved):
@@ -100,19 +108,25 @@ def verdicts(default, resolved):
         v = claims.evaluate(sel(default))[["claim", "verdict", "deciding"]]
         base = base.merge(v.rename(columns={"verdict": f"default {name}", "deciding": f"_d {name}"}), on="claim")
     res = claims.evaluate(REGIMES["Wo <= 3"](resolved))
-    base = base.merge(res[["claim", "verdict", "deciding"]].rename(
-        columns={"verdict": "resolved Wo <= 3", "deciding": "resolved_deciding"}), on="claim")
-    base["covered"] = [covers(d) for d in base.resolved_deciding]
+    base = base.merge(res[["claim", "verdict", "deciding", "comparisons"]].rename(
+        columns={"verdict": "resolved Wo <= 3", "deciding": "resolved_deciding",
+                 "comparisons": "resolved_comparisons"}), on="claim")
+    base["covered"] = [covers(c) for c in base.resolved_comparisons]
     covered = base.covered
     base["changed"] = covered & (base["default Wo <= 3"] != base["resolved Wo <= 3"])
     return base
 
 
-def covers(deciding):
-    """Whether a claim's deciding text used any run of the table (not only 'missing' / 'run missing' parts)."""
-    if deciding.startswith(("missing column", "no runs", "no ")):
-        return False
-    return any("missing" not in part for part in deciding.split("; "))
+def covers(comparisons):
+    """Whether a claim's comparisons (claims.evaluate) read any run of the table."""
+    return any(c["points"] for c in comparisons)
+
+
+def open_points(comparisons):
+    """The points (variant, D, Wo, stiffness) of the comparisons left open: where more resolution could
+    decide the claim."""
+    return sorted({(p["variant"], p["D"], p["Wo"], p["stiffness"]) for c in comparisons
+                   if c["outcome"] == claims.OPEN for p in c["points"]})
 
 
 def changed_sentence(v):
@@ -133,9 +147,9 @@ def changed_sentence(v):
 def moved(default, resolved):
     """Per point of the tier: default-tier mean ± error against the resolved value ± error, and whether the two
     intervals overlap (a point whose default value the resolution moved beyond both errors: overlap 0)."""
-    d = default[(default.get("variant", "base") == "base") & np.isclose(default.stiffness, 1.0)]
-    m = resolved.merge(d[["D", "Wo", "stiffness", "mean_u_star", "error_u_star"]], on=["D", "Wo", "stiffness"],
-                       how="left", suffixes=("", "_default"))
+    d = default.assign(variant=default.get("variant", "base"))
+    keys = ["variant", "D", "Wo", "stiffness"]
+    m = resolved.merge(d[keys + ["mean_u_star", "error_u_star"]], on=keys, how="left", suffixes=("", "_default"))
     gap = (m.mean_u_star - m.mean_u_star_default).abs()
     m["overlap"] = np.where(m.error_u_star_default.notna(),
                             (gap <= m.error_u_star + m.error_u_star_default).astype(int), -1)

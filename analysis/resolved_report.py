@@ -1,19 +1,20 @@
 """results/resolved.md: the resolved tier's report section, every number computed from its runs and tables.
 
 `markdown(default, table, runs, study, square=None)`: default = the default tier's mean_velocity table, table =
-analysis.resolved.table, runs = one row per tier run (analysis.reduce.run_row), study = the resolved study config
-(analysis.study.resolve_study; its `resolved:` section is the tier's), square = rows of the square-box runs of
-`resolved.square_check` at the same N and beats (rule resolved_square_run), for the box check. Every run config
-it costs is built by analysis.study.resolved_keys, as the workflow builds the tier's runs."""
+analysis.resolved.table, runs = one row per tier run (analysis.reduce.run_row, with `_raw`, its config, and
+`three_beat_mean`, its third beat's mean U*, where it has one), study = the resolved study config
+(analysis.study.resolve_study; its `resolved:` section is the tier's), square = rows of the square-box runs and
+of their fitted-box counterparts (`box_check`). Every run config it costs is built by analysis.tier.config, as
+the workflow builds the tier's runs; which points an open claim hinges on comes from the comparisons
+claims.evaluate returns."""
 import math
-import re
 
 import numpy as np
 import pandas as pd
 
-from . import claims, cost, resolved
-from .grid import run_config
-from .study import next_rung, resolved_keys
+from . import cost, resolved, tier
+from .grid import RESOLVED, run_config
+from solver.config import resolve
 
 
 def _pm(v, e):
@@ -21,46 +22,31 @@ def _pm(v, e):
 
 
 def _points(v, claim):
-    """(D, Wo) points of the resolved tier's comparisons that stayed within errors, from the deciding text."""
-    pts = set()
-    for part in v.loc[v.claim == claim, "resolved_deciding"].iloc[0].split("; "):
-        if "[within errors]" not in part and "[error unknown]" not in part:
-            continue
-        m = re.match(r"\s*Wo=([\d.e+-]+):", part)
-        if not m:
-            continue
-        Wo = float(m.group(1))
-        top = float(claims.D_PERISTALTIC)
-        if claim.startswith("b"):
-            pts |= {(float(claims.D_DSP), Wo), (top, Wo)}
-        elif claim.startswith("c"):
-            peak = re.search(r"peak near [\d.]+: Wo=([\d.e+-]+)", v.loc[v.claim == claim, "resolved_deciding"].iloc[0])
-            pts |= {(top, Wo)} | ({(top, float(peak.group(1)))} if peak else set())
-        else:
-            other = re.search(r"D=([\d.e+-]+) [+-]", part)
-            pts |= {(top, Wo)} | ({(float(other.group(1)), Wo)} if other else set())
-    return sorted(pts)
+    """The tier points (variant, D, Wo, stiffness) of a claim's comparisons left open at the tier."""
+    return resolved.open_points(v.loc[v.claim == claim, "resolved_comparisons"].iloc[0])
 
 
 def deciding_runs(v, table, study):
-    """Per open claim a-c at the tier: the points within errors, the next grid size each needs, its cost (the
-    tier's run config at that size, analysis.study.resolved_keys, priced by the cost model)."""
-    res = study["resolved"]
+    """Per claim a-d left open at the tier: the points of its open comparisons, the next grid size of each
+    point's ladder and its cost (the tier's run config at that size, analysis.tier.config, priced by the cost
+    model)."""
     rows = []
-    for claim in ("a-signed", "a-magnitude", "b", "c-signed", "c-magnitude"):
-        if claim not in set(v.claim) or v.loc[v.claim == claim, "resolved Wo <= 3"].iloc[0] != "unresolved":
+    for claim in v.claim:
+        if not claim.startswith(("a", "b", "c", "d")) or v.loc[v.claim == claim, "resolved Wo <= 3"].iloc[0] != "unresolved":
             continue
         need, seconds = [], 0.0
-        for D, Wo in _points(v, claim):
-            r = table[np.isclose(table.D, D) & np.isclose(table.Wo, Wo)]
+        for point in _points(v, claim):
+            variant, D, Wo, s = point
+            r = table[(table.variant == variant) & np.isclose(table.D, D) & np.isclose(table.Wo, Wo)
+                      & np.isclose(table.stiffness, s)]
             if not len(r):
                 continue
             r = r.iloc[0]
-            n = next_rung(str(r.levels).split("/"))
-            seconds += cost.estimate_seconds(run_config(study, D, Wo, res["stiffness"], resolved_keys(res, n),
-                                                        variant="resolved"))
-            need.append(f"D={D:g} Wo={Wo:g} at N={n} (error now {r.error_u_star:.3f}, a first-order level halves "
-                        f"its resolution part)")
+            n = tier.next_rung(str(r.levels).split("/"))
+            seconds += cost.estimate_seconds(tier.config(study, point, n))
+            need.append(f"{'' if variant == 'base' else variant + ' '}D={D:g} Wo={Wo:g}"
+                        f"{'' if s == 1.0 else f' s={s:g}'} at N={n} (error now {r.error_u_star:.3f}, of which "
+                        f"GCI {r.get('resolution_error', math.nan):.3f})")
         if need:
             rows.append({"claim": claim, "runs that would decide it": "; ".join(need),
                          "estimated core-hours": round(seconds / 3600, 1)})
@@ -71,8 +57,8 @@ def wo10(default, study, target_half_width=0.05, stokes_cells=3.0):
     """What a decided Wo >= 10 verdict would need: `stokes_cells` grid cells in the Stokes layer and beats for a
     batch-means half-width of `target_half_width` (the size of the differences the Wo <= 3 claims turn on:
     0.25 |U*(100)| ≈ 0.03, and the D = 100 lead ≈ 0.1), from the default tier's measured half-widths (they
-    shrink as 1/√beats), and what it would cost: each point's tier run config (analysis.study.resolved_keys) at
-    that N for those beats + one transient beat, with batch statistics."""
+    shrink as 1/√beats), and what it would cost: each point's run config in the tier's box at that N for those
+    beats + one transient beat, with batch statistics."""
     res = study["resolved"]
     b = default[(default.get("variant", "base") == "base") & (default.Wo >= 10.0 - 1e-9) & np.isclose(default.stiffness, 1.0)]
     if not len(b) or "ci95_u_star" not in b:
@@ -91,9 +77,12 @@ def wo10(default, study, target_half_width=0.05, stokes_cells=3.0):
         while cells * n / n0 < stokes_cells:
             n *= 2
         beats = math.ceil(beats0 * (ci / target_half_width) ** 2)
-        keys = {**resolved_keys({**res, "beats": beats + 1}, n), "scene.beats.statistics": "batch"}
-        secs = sum(cost.estimate_seconds(run_config(study, r.D, Wo, r.stiffness, keys, variant="resolved"))
-                   for r in g.itertuples())
+        secs = 0.0
+        for r in g.itertuples():
+            f = resolve(run_config(study, r.D, Wo, r.stiffness, variant=RESOLVED))["scene"]["frequency"]
+            keys = {"grid.n": n, "grid.height": res["height"], "time.t_end": (beats + 1) / f,
+                    "scene.beats.min": beats + 1, "scene.beats.statistics": "batch"}
+            secs += cost.estimate_seconds(run_config(study, r.D, Wo, r.stiffness, keys, variant=RESOLVED))
         total += secs
         out.append(f"- Wo = {Wo:g}: the Stokes layer has {cells:.2f} cells at N = {n0}; {stokes_cells:g} cells need "
                    f"N = {n}. The 95 % half-width is {ci:.3f} (median of {len(g)} points) over {beats0:g} beats; "
@@ -105,39 +94,66 @@ def wo10(default, study, target_half_width=0.05, stokes_cells=3.0):
     return out + [""]
 
 
-def box_check(table_runs, square):
-    """Fitted against square box at equal N (equal h), same beats: mean U* of each pair and its difference
-    against the point's resolution error at that N (|U*(N) − U*(next N)| of the square runs, the next N of their
-    ladder)."""
+def box_check(square):
+    """Fitted against square box at equal N (equal h), each run with its own beat rule: `square` has one row per
+    run with D, Wo, N, mean_u_star, stat_error_u_star, periodic_tolerance_met and box ("fitted" / "square").
+    The tolerance is the two runs' statistical errors: the box effect is decided where it exceeds them."""
     if square is None or not len(square):
         return []
-    sq = square.set_index(["D", "Wo", "N"])
     rows = []
-    for r in table_runs.itertuples():
-        key = (r.D, r.Wo, r.N)
-        if key not in sq.index:
+    for (D, Wo, N), g in square.groupby(["D", "Wo", "N"]):
+        f, q = g[g.box == "fitted"], g[g.box == "square"]
+        if not len(f) or not len(q):
             continue
-        above = sorted(n for (D, Wo, n) in sq.index if (D, Wo) == (r.D, r.Wo) and n > r.N)
-        finer = (r.D, r.Wo, above[0] if above else None)
-        res = abs(sq.mean_u_star[key] - sq.mean_u_star[finer]) if finer in sq.index else 0.0
-        tol = res + float(sq.stat_error_u_star[key]) + float(r.stat_error_u_star)
-        rows.append({"D": r.D, "Wo": r.Wo, "N": r.N, "square": sq.mean_u_star[key], "fitted": r.mean_u_star,
-                     "difference": r.mean_u_star - sq.mean_u_star[key],
-                     "resolution error at N": res if finer in sq.index else math.nan,
-                     "stat errors": float(sq.stat_error_u_star[key]) + float(r.stat_error_u_star),
-                     "within": bool(abs(r.mean_u_star - sq.mean_u_star[key]) <= tol)})
+        f, q = f.iloc[0], q.iloc[0]
+        tol = float(f.stat_error_u_star) + float(q.stat_error_u_star)
+        diff = float(f.mean_u_star - q.mean_u_star)
+        rows.append({"D": D, "Wo": Wo, "N": int(N), "square": q.mean_u_star, "fitted": f.mean_u_star,
+                     "difference": diff, "stat errors": tol,
+                     "statistics": "batch means" if str(f.get("stat_method", "")).startswith("batch") else "periodic",
+                     "within": bool(abs(diff) <= tol) if np.isfinite(tol) else False})
     if not rows:
         return []
-    t = pd.DataFrame(rows).sort_values(["Wo", "D", "N"])
+    t = pd.DataFrame(rows).sort_values(["Wo", "D"])
+    ok = t.groupby("Wo").within.all()
+    holds = [f"{w:g}" for w, x in ok.items() if x]
+    fails = [f"{w:g}" for w, x in ok.items() if not x]
     return ["### Fitted box against the square box", "",
-            "Mean U* of the same point, N and beats in the tier's fitted box and in the square box "
-            "(`resolved.square_check`, rule `resolved_square_run`, equal h); the resolution error at N is "
-            "|U*(N) − U*(next N)| of the square runs (NaN at their finest N), the statistical errors are both runs' (their last-beat residuals); `within`: "
-            "the difference is within their sum.", "",
+            "Mean U* of the same point at the default N in the study's fitted box (the default study's own run) and "
+            "in the square box (`resolved.square_check`, rule `resolved_square_run`), each with its own beat rule; "
+            "the tolerance is the two runs' statistical errors (periodicity residuals, or batch-means half-widths "
+            "where the flow is not periodic); `within`: the difference is within their sum.", "",
             t.to_markdown(index=False, floatfmt=".4f"), "",
-            f"{int(t.within.sum())} of {len(t)} differences are within those errors; the largest |difference| is "
-            f"{t.difference.abs().max():.4f} (at D = {t.loc[t.difference.abs().idxmax(), 'D']:g}, Wo = "
-            f"{t.loc[t.difference.abs().idxmax(), 'Wo']:g}, N = {int(t.loc[t.difference.abs().idxmax(), 'N'])}).", ""]
+            f"{int(t.within.sum())} of {len(t)} differences are within those errors. The fitted box is checked "
+            + (f"and holds at Wo = {', '.join(holds)}" if holds else "and holds at no Wo checked")
+            + (f"; it does not hold at Wo = {', '.join(fails)}: there the square box is the measured one." if fails
+               else "."), ""]
+
+
+def replicate_note(study):
+    """Which fine points have a second realisation, and what the others' would cost (the cost model)."""
+    res = study["resolved"]
+    have, every = tier.replicates(res), tier.replicates(res, "fine")
+    rest = [p for p in every if p not in have]
+    name = lambda p: f"D={p[1]:g} Wo={p[2]:g} (N={every[p]})"
+    line = f"Second realisations: {', '.join(map(name, have)) or 'none'}."
+    if rest:
+        secs = sum(cost.estimate_seconds(tier.config(study, p, every[p], replicate=True)) for p in rest)
+        line += (f" Not run (`resolved.replicate`, to keep the tier's budget): {', '.join(map(name, rest))}, "
+                 f"≈ {secs / 3600:.1f} core-hours more; their realisation spread is not in their errors.")
+    return [line, ""]
+
+
+def old_gap(runs):
+    """The former tier's quantity against this one on the same runs: each default-rung run's third-beat mean
+    (where the former tier stopped) minus its periodic-state mean."""
+    if "three_beat_mean" not in runs:
+        return pd.DataFrame()
+    r = runs[np.isfinite(runs.three_beat_mean.astype(float))]
+    return pd.DataFrame({"variant": r.variant, "D": r.D, "Wo": r.Wo, "stiffness": r.stiffness, "N": r.N,
+                         "3-beat mean": r.three_beat_mean, "periodic mean": r.mean_u_star,
+                         "gap": r.three_beat_mean - r.mean_u_star, "beats run": r.beats_used}).sort_values(
+        ["variant", "Wo", "D", "stiffness"])
 
 
 def cost_table(runs):
@@ -163,15 +179,23 @@ def markdown(default, table, runs, study, square=None):
     mv = resolved.moved(default, table)
     n_fine = sorted(set(table.n_finest))
     dh = [float(runs[runs.N == n].cells_across_tube.median()) for n in cfg["n"]]
+    unperiodic = table[table.periodic_tolerance_met < 1]
     lines = ["## The resolved tier (`snakemake resolved`)", "",
              f"{len(table)} points (D = {', '.join(f'{d:g}' for d in sorted(table.D.unique()))}; Wo = "
-             f"{', '.join(f'{w:g}' for w in sorted(table.Wo.unique()))}; stiffness {cfg['stiffness']:g}), each run "
-             f"at N = {'/'.join(map(str, cfg['n']))} (d/h = {', '.join(f'{x:.3g}' for x in dh)}) and the "
-             f"`fine` points one level further; box height {cfg['height']} (grid.height), {cfg['beats']:g} beats per "
-             "run, the mean over the last beat, its change from the one before as the statistical error. Resolved "
-             "value per point (`analysis/resolved.py`): Richardson from the finest three levels where a level it did "
-             "not use confirms it (×1.25 safety), else the finest level ± the last difference; + the statistical "
-             f"error. Finest levels: N = {', '.join(map(str, n_fine))}.", "",
+             f"{', '.join(f'{w:g}' for w in sorted(table.Wo.unique()))}; and the stiffness points at Wo = "
+             f"{cfg['stiffness_Wo']:g}), each run at N = {'/'.join(map(str, cfg['n']))} (d/h = "
+             f"{', '.join(f'{x:.3g}' for x in dh)}) and the `fine` points one rung further (finest levels: N = "
+             f"{', '.join(map(str, n_fine))}); box height {cfg['height']} (grid.height). Every run follows the "
+             "study's own beat rule (to the periodic state, the same averaging window as the default tier); the "
+             "rung at the default N is the default study's own run, the finer rungs stop at time.t_end = "
+             f"{cfg['finer_t_end']:g} at the latest. Resolved value per point (`analysis/resolved.py`, "
+             "`analysis/gci.py`): the finest level ± its grid-convergence index (Celik et al. 2008: Fs 1.25 with "
+             "three monotone levels of plausible order, else Fs 3 at the formal order; validated only when a "
+             "coarser estimate holds the finest level) + the nearest convergence case's dt error + the statistical "
+             "errors of the levels used (+ the spread of two realisations where there are two).", "",
+             f"{len(unperiodic)} point(s) whose finest level did not reach the periodic state by its t_end"
+             + (": " + ", ".join(f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g} ({r.variant})"
+                                 for r in unperiodic.itertuples()) if len(unperiodic) else "") + ".", "",
              "![resolved](figures/mean_ustar_vs_wo_resolved.png)", "",
              mv.assign(default=[_pm(a, b) for a, b in zip(mv.mean_u_star_default, mv.error_u_star_default)],
                        resolved=[_pm(a, b) for a, b in zip(mv.mean_u_star, mv.error_u_star)],
@@ -180,29 +204,44 @@ def markdown(default, table, runs, study, square=None):
                                       zip(mv.replicate_mean_u_star, mv.replicate_stat_error_u_star)],
                        reproducible=mv.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}),
                        sign=mv.sign_known.map({1: "known", 0: "open"}))
-             [["D", "Wo", "levels", "level_means", "branch", "order", "realisation_2", "reproducible", "resolved",
-               "default", "overlap", "sign"]]
-             .to_markdown(index=False, floatfmt=".2f"), "",
-             "`overlap`: the default tier's interval and the resolved one overlap (no: the resolution moved the "
-             "point beyond both errors). `sign`: |resolved value| exceeds its error. `realisation_2`: the finest "
-             "level's second realisation (perturbed initial wall; `resolved.replicate`), its spread added to the "
-             "resolved error; `reproducible` no: the two disagree beyond their statistical errors, the point is not "
-             "periodic at that N and the claims it decides stay open.", "",
-             "### The claims at both tiers", "",
-             tiers_table(v), "", resolved.changed_sentence(v), "",
-             "Deciding numbers at the resolved tier:", ""]
+             [["variant", "D", "Wo", "stiffness", "levels", "level_means", "order", "fs", "resolution_error",
+               "dt_error", "stat_error", "checks", "realisation_2", "reproducible", "resolved", "default",
+               "overlap", "sign"]]
+             .to_markdown(index=False, floatfmt=".3g"), "",
+             "`resolution_error`: the GCI band; `dt_error`, `stat_error`: the terms added to it; `checks`: what the "
+             "levels passed. `default`: the default tier's value at its N (the same run as this point's first "
+             "rung) with its own error. `overlap`: the two intervals overlap (no: the resolution moved the point "
+             "beyond both errors). `sign`: |resolved value| exceeds its error. `realisation_2`: the finest level's "
+             "second realisation (perturbed initial wall; `resolved.replicate`), its spread added to the resolved "
+             "error; `reproducible` no: the two disagree beyond their statistical errors, the point is not periodic "
+             "at that N and the claims it decides stay open.", ""]
+    lines += replicate_note(study)
+    gap = old_gap(runs)
+    if len(gap):
+        lines += ["### What the former tier measured", "",
+                  "The former tier stopped every run after 3 beats and took the third beat's mean. On the same runs "
+                  "(the default rung), that number against the periodic-state mean this tier uses:", "",
+                  gap.to_markdown(index=False, floatfmt=".4f"), "",
+                  f"|gap|: median {gap.gap.abs().median():.4f}, largest {gap.gap.abs().max():.4f} (D = "
+                  f"{gap.loc[gap.gap.abs().idxmax(), 'D']:g}, Wo = {gap.loc[gap.gap.abs().idxmax(), 'Wo']:g}): the "
+                  "size of what the former tier attributed to resolution but was run length.", ""]
+    lines += ["### The claims at both tiers", "",
+              tiers_table(v), "", resolved.changed_sentence(v), "",
+              "Deciding numbers at the resolved tier:", ""]
     lines += [f"- {r.claim}: {r.resolved_deciding}" for r in v[v.covered].itertuples()] + [""]
     dec = deciding_runs(v, table, study)
     if len(dec):
         lines += ["### What would decide the claims still open at Wo <= 3", "",
                   dec.to_markdown(index=False), "",
-                  "Estimated from the cost model (`analysis/cost.py`); whether one level more decides depends on "
-                  "the differences shrinking no faster than the errors.", ""]
+                  "The points of each claim's comparisons left open (claims.evaluate's comparisons), one rung further, "
+                  "priced by the cost model (`analysis/cost.py`); whether one rung decides depends on the "
+                  "differences shrinking no faster than the errors.", ""]
     lines += wo10(default, study)
-    lines += box_check(runs, square)
+    lines += box_check(square)
     if "_raw" in runs:
         ct = cost_table(runs)
         lines += ["### What the tier cost", "",
                   ct.to_markdown(index=False, floatfmt=".3g"), "",
-                  f"{ct.wall_h.sum():.2f} h of run time in {int(ct.runs.sum())} runs (one core each).", ""]
+                  f"{ct.wall_h.sum():.2f} h of run time in {int(ct.runs.sum())} runs (one core each; the default "
+                  "rung's runs are the default study's and were paid for there).", ""]
     return "\n".join(lines)

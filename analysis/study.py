@@ -7,6 +7,8 @@ from solver.config import COMMON, resolve
 from solver.schema import ConfigError, Spec, validate_tree
 
 from .grid import AXES, run_config, sweep_table, variant_table
+from . import tier
+from .gci import LADDER_TOLERANCE
 from .resolved import TIER_MAX_WO
 
 POSITIVE = {"lo": 0, "lo_open": True}
@@ -108,28 +110,49 @@ STUDY = {
                    "periodic flows, the only regime the tier's verdicts read; Wo >= 10 is chaotic and is not refined "
                    "here)", lo=0, lo_open=True, hi=TIER_MAX_WO),
         "stiffness": Spec("number", 1.0, "stiffness multiplier of the tier", **POSITIVE),
-        "n": Spec("list", [128, 256], "grid sizes of every point: at least two, increasing, a geometric ladder "
-                  "(cells across the tube d/h = 0.1 n at the default geometry)", lo=16),
+        "n": Spec("list", [128, 192, 288], "grid sizes of every point: at least two, increasing, a geometric ladder "
+                  "(cells across the tube d/h = 0.1 n at the default geometry); each must give a whole, FFT-friendly "
+                  "row count in the tier's box (n × height)", lo=16),
         "fine": Spec("records", [{"D": 0.1, "Wo": 1.0}, {"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 3.0},
                                  {"D": 100.0, "Wo": 3.0}],
                      "points of the tier (of resolved.D × resolved.Wo) refined one level further (the next N of the "
                      "ladder): the ones the claims hinge on",
                      fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
                              "Wo": Spec("number", None, "Womersley number", **POSITIVE)}, required=("D", "Wo")),
+        "stiffness_points": Spec(
+            "records", [],
+            "stiffness points of the tier at Wo = resolved.stiffness_Wo (the d-claims: the gain from stiffening and "
+            "its non-linearity read stiffness 1, 2 and 4 of each D), each in a sweep variant (base, or a sweep "
+            "with `set`, e.g. fixed_occlusion; config/config.yaml lists D = 0.1, 1 at s = 2, 4 in both)",
+            fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
+                    "stiffness": Spec("number", None, "stiffness multiplier", **POSITIVE),
+                    "variant": Spec("string", "base", "base or the name of a sweep with `set`")},
+            required=("D", "stiffness")),
+        "stiffness_Wo": Spec("number", 1.0, "Womersley number of the stiffness points", lo=0, lo_open=True,
+                             hi=TIER_MAX_WO),
         "height": Spec("number_or_auto", 0.625, "grid.height of the tier's runs (box side in y; auto: square). 0.625 "
-                       "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image", **POSITIVE),
-        "beats": Spec("number", 3.0, "fixed number of beats of every tier run; the mean is over the last one and "
-                      "its change from the one before is the statistical error (so at least 2)", lo=2),
-        "replicate": Spec("bool", True, "a second realisation (perturbed initial wall, statistics.perturbation) "
-                          "of every `fine` point at its finest level: their spread is added to the point's error, "
-                          "and two realisations that disagree beyond their statistical errors mark the point not "
-                          "reproducible (its claims stay open)"),
+                       "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image; equal to "
+                       "base grid.height, the rung at the default N is the default study's own run", **POSITIVE),
+        "finer_t_end": Spec("number", 8.0, "time.t_end of every tier run except the default study's own rung "
+                            "(which keeps base time.t_end): each runs to the study's periodic-state rule "
+                            "(scene.beats) and stops there, or here at the latest, marked not periodic; at least "
+                            "scene.beats.min beats", lo=0, lo_open=True, units="T"),
+        "replicate": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 100.0, "Wo": 3.0}],
+                          "`fine` points that get a second realisation (perturbed initial wall, "
+                          "statistics.perturbation) at their finest level: their spread is added to the point's "
+                          "error, and two realisations that disagree beyond their statistical errors mark the point "
+                          "not reproducible (its claims stay open). Default: the D = 100 points, whose lead decides "
+                          "claims a, b and c (all four fine points would exceed the tier's 2.5 h budget: the report "
+                          "prices the others)",
+                          fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
+                                  "Wo": Spec("number", None, "Womersley number", **POSITIVE)}, required=("D", "Wo")),
         "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
                         lo=1),
-        "square_check": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 1.0}],
-                             "points of the tier (of resolved.D × resolved.Wo) also run in the square box "
-                             "(grid.height auto) at every resolved.n: the fitted box is checked against them in the "
-                             "tier's report",
+        "square_check": Spec("records", [],
+                             "study points (base sweeps, stiffness 1) also run at the default N in the square box "
+                             "(grid.height auto), with their own beat rule (batch means at Wo >= 10): the fitted box "
+                             "is checked against them at equal N, the tolerance the two runs' statistical errors "
+                             "(config/config.yaml: a Wo = 1, a Wo = 3 and a Wo = 10 point)",
                              fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
                                      "Wo": Spec("number", None, "Womersley number", **POSITIVE)},
                              required=("D", "Wo"))},
@@ -148,7 +171,9 @@ def resolve_study(raw):
         unknown = set(ov["match"]) - set(AXES)
         if unknown:
             errors.append(f"overrides[{i}].match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
-    errors += integer_list_errors(cfg) + ladder_errors(cfg["resolved"]) + tier_point_errors(cfg["resolved"])
+    errors += integer_list_errors(cfg) + ladder_errors(cfg["resolved"])
+    if not errors:
+        errors += tier.point_errors(cfg)
     if not errors:
         errors += point_errors(cfg) + resolved_errors(cfg)
     if errors:
@@ -169,21 +194,6 @@ def integer_list_errors(cfg):
             f"{[x for x in v if not _whole(x)]!r})" for key, v in lists.items() if not all(_whole(x) for x in v)]
 
 
-def tier_point_errors(res):
-    """`fine` and `square_check` points must be points of the tier (resolved.D × resolved.Wo)."""
-    grid = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]}
-    return [f"resolved.{key}[{i}]: D={p['D']:g}, Wo={p['Wo']:g} is not a point of the tier; allowed: D in "
-            f"{list(res['D'])} (resolved.D) × Wo in {list(res['Wo'])} (resolved.Wo)"
-            for key in ("fine", "square_check") for i, p in enumerate(res[key])
-            if (float(p["D"]), float(p["Wo"])) not in grid]
-
-
-def next_rung(ns):
-    """The next grid size of a geometric ladder (ratio of its last two sizes; one size: doubled)."""
-    ns = [int(x) for x in ns]
-    return ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
-
-
 def ladder_errors(res):
     """The tier's grid sizes: at least two, strictly increasing, one ratio between neighbours."""
     if not all(_whole(x) for x in res["n"]):
@@ -193,47 +203,34 @@ def ladder_errors(res):
         return [f"resolved.n: needs at least two grid sizes for a per-point estimate (got {n})"]
     if any(b <= a for a, b in zip(n, n[1:])):
         return [f"resolved.n: must be strictly increasing (got {n})"]
-    if len({b / a for a, b in zip(n, n[1:])}) > 1:
-        return [f"resolved.n: must be a geometric ladder, one ratio between neighbours (got {n})"]
+    ratios = [b / a for a, b in zip(n, n[1:])]
+    if max(ratios) / min(ratios) > 1 + LADDER_TOLERANCE:
+        return [f"resolved.n: must be a geometric ladder, neighbour ratios within {100 * LADDER_TOLERANCE:g} % of "
+                f"each other (got {n}: ratios {', '.join(f'{r:.3g}' for r in ratios)})"]
     return []
 
 
-def resolved_levels(res):
-    """{(D, Wo): [n, ...]} of the tier: every point on resolved.n, the `fine` points one level further."""
-    n = [int(x) for x in res["n"]]
-    fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
-    pts = {(float(D), float(Wo)) for D in res["D"] for Wo in res["Wo"]}
-    return {k: n + ([next_rung(n)] if k in fine else []) for k in sorted(pts)}
-
-
-def resolved_replicates(res):
-    """{(D, Wo): n} of the tier's second realisations: the `fine` points at their finest level (none when
-    resolved.replicate is false)."""
-    if not res["replicate"]:
-        return {}
-    fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
-    return {k: ns[-1] for k, ns in resolved_levels(res).items() if k in fine}
-
-
-def resolved_keys(res, n, height=None):
-    """Solver keys of a tier run at grid size n (on top of the point's study config); `height` replaces the
-    tier's box height (the square check: "auto")."""
-    beats = float(res["beats"])
-    return {"grid.n": int(n), "grid.height": height or res["height"], "time.t_end": beats,
-            "scene.beats.min": int(-(-beats // 1)), "scene.beats.average": 1}
-
-
 def resolved_errors(cfg, limit=10):
-    """Resolve every run of the tier once (a fitted box that cuts the structure fails here, named)."""
+    """Resolve every run of the tier once (a box that cuts the structure, a row count that is not whole or not
+    FFT-friendly, a run-time cap below the beat rule's minimum: each fails here, named)."""
     bad = []
     res = cfg["resolved"]
-    for (D, Wo), ns in resolved_levels(res).items():
+    for point, ns in tier.levels(res).items():
         for n in ns:
             try:
-                resolve(run_config(cfg, D, Wo, res["stiffness"], resolved_keys(res, n), variant="resolved"))
+                c = resolve(tier.config(cfg, point, n))
             except ConfigError as e:
-                bad.append(f"resolved (height {res['height']}): point D={D}, Wo={Wo}, n={n}: " + "; ".join(e.errors))
-    return bad[:limit]
+                bad.append(f"resolved (n {n}, height {res['height']}): point {point[0]} D={point[1]:g}, "
+                           f"Wo={point[2]:g}, stiffness={point[3]:g}: " + "; ".join(e.errors))
+                continue
+            f = c["scene"]["frequency"]
+            own = resolve(run_config(cfg, point[1], point[2], point[3]))["time"]["t_end"]   # the default rung's
+            least = min(c["scene"]["beats"]["min"] / f, own)
+            if not tier.is_default_run(cfg, n) and c["time"]["t_end"] < least - 1e-9:
+                bad.append(f"resolved.finer_t_end: {res['finer_t_end']:g} cuts the beat rule short: it must be at "
+                           f"least {least:g} (scene.beats.min = {c['scene']['beats']['min']} beats, or the point's own "
+                           f"time.t_end if shorter; point D={point[1]:g}, Wo={point[2]:g})")
+    return list(dict.fromkeys(bad))[:limit]
 
 
 def point_errors(cfg, limit=10):

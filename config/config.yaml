@@ -93,3 +93,19 @@ stability:
   bisection_D: 100.0
   spacing: [0.25, 0.5, 1.0]           # extra bisections at stiffness 1 (Lagrangian spacing / h)
   membrane: {n: [64, 128], layout: [staggered, collocated]}   # the rubber-band membrane
+
+# The resolved tier (`snakemake resolved`, opt-in; analysis/tier.py): every point on the grid ladder n with the
+# study's own beat rule; the N = 128 rung is the default study's run itself. Unlisted keys: their defaults
+# (config/README.md).
+resolved:
+  n: [128, 192, 288]                  # ratio 1.5: 80 / 120 / 180 rows in the fitted box; the fine points add 432
+  stiffness_points:                   # the d-claims: D = 0.1, 1 at s = 2, 4 in the base and fixed-occlusion sweeps
+    - {D: 0.1, stiffness: 2.0, variant: base}
+    - {D: 0.1, stiffness: 4.0, variant: base}
+    - {D: 1.0, stiffness: 2.0, variant: base}
+    - {D: 1.0, stiffness: 4.0, variant: base}
+    - {D: 0.1, stiffness: 2.0, variant: fixed_occlusion}
+    - {D: 0.1, stiffness: 4.0, variant: fixed_occlusion}
+    - {D: 1.0, stiffness: 2.0, variant: fixed_occlusion}
+    - {D: 1.0, stiffness: 4.0, variant: fixed_occlusion}
+  square_check: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 3.0}, {D: 100.0, Wo: 10.0}]   # fitted vs square box, N = 128

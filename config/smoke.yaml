@@ -40,10 +40,13 @@ stability:                      # two cases: one runs, one (Wo = 2000 > 1000) mu
   bisection_D: 100.0
   membrane: {n: [32], layout: [staggered]}
 report: {verification: true}
-resolved:                       # the resolved tier on a tiny ladder: two points, one refined once more
+resolved:                       # the resolved tier on a tiny ladder: the default rung is the study's own run
   D: [0.1, 100.0]
   Wo: [1.0]
-  n: [48, 96]
+  n: [64, 96]
   fine: [{D: 100.0, Wo: 1.0}]
-  height: 0.625
-  beats: 2.0                    # the least allowed: the error is the change between the last two beats
+  replicate: [{D: 100.0, Wo: 1.0}]
+  stiffness_points: [{D: 0.1, stiffness: 0.5, variant: fixed_occlusion}]
+  height: auto                  # the study's own box: the N = 64 rung is the default study's file
+  finer_t_end: 0.1              # as short as the default rung
+  square_check: [{D: 100.0, Wo: 10.0}]

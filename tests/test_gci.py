@@ -74,6 +74,14 @@ def test_the_old_order_1_check_could_not_reject_this_one_can():
     assert g["validated"] is False and g["fs"] == FS_OTHER
 
 
+@pytest.mark.parametrize("ns", [[128, 180, 256], [64, 90, 128, 180, 256]])
+def test_sqrt2_ladder_of_whole_sizes_recovers_the_order(ns):
+    """Unequal neighbour ratios (1.406, 1.422): Celik's q(p) term gives the exact order back."""
+    for p in (1.0, 2.0):
+        g = gci(ns, power(0.1, 3.0, p, ns))
+        assert g["order"] == pytest.approx(p, abs=1e-9) and g["extrapolated"] == pytest.approx(0.1, abs=1e-12)
+
+
 def test_not_a_geometric_ladder_is_refused():
     with pytest.raises(ValueError, match="geometric"):
         gci([128, 256, 384], [0.1, 0.2, 0.3])

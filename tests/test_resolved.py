@@ -7,7 +7,10 @@ import pandas as pd
 import pytest
 
 from analysis import cost, resolved
-from analysis.study import resolve_study, resolved_levels
+from analysis import tier
+from analysis.grid import run_config
+from analysis.study import resolve_study
+from solver.config import resolve
 from solver.config import ConfigError
 
 NS = [128, 192, 288, 432]
@@ -41,13 +44,19 @@ def test_ladder_must_be_geometric():
         resolved.estimate([128, 256, 384], [0.1, 0.2, 0.3])
 
 
-BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
-        "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}}}
+BASE = {"base": {"scene": {"type": "racetrack", "beats": {"min": 4}}, "grid": {"n": 128, "height": 0.625},
+                 "time": {"t_end": 21.0}},
+        "resolved": {"stiffness_points": [{"D": D, "stiffness": s, "variant": v} for v in ("base", "fixed_occlusion")
+                                          for D in (0.1, 1.0) for s in (2.0, 4.0)],
+                     "square_check": [{"D": 100.0, "Wo": 10.0}]},
+        "sweeps": {"wo": {"D": [0.1, 100.0], "Wo": [1.0, 3.0, 10.0], "stiffness": [1.0]},
+                   "fixed_occlusion": {"D": [0.1, 1.0], "Wo": [1.0], "stiffness": [2.0, 4.0],
+                                       "set": {"scene.muscle.stiffness_exponent": 1.0}}}}
 
 
 def errors(resolved_cfg):
     with pytest.raises(ConfigError) as e:
-        resolve_study({**BASE, "resolved": resolved_cfg})
+        resolve_study({**BASE, "resolved": {**BASE["resolved"], **resolved_cfg}})
     return "\n".join(e.value.errors)
 
 
@@ -56,31 +65,64 @@ def test_bad_tier_configs_are_refused_naming_the_key():
     assert "resolved.n: must be strictly increasing" in errors({"n": [256, 128]})
     assert "resolved.n: must be a geometric ladder" in errors({"n": [64, 128, 192]})
     msg = errors({"height": 0.5})                                       # 0.45 of structure + 0.1 clearance
-    assert "resolved (height 0.5)" in msg and "grid.height" in msg
+    assert "resolved (n 128, height 0.5)" in msg and "grid.height" in msg
 
 
 @pytest.mark.parametrize("cfg,msg", [
     ({"Wo": [10.0]}, "resolved.Wo: must be a list, each item a number in (0, 3.0]"),       # the verdicts read Wo <= 3
-    ({"square_check": [{"D": 5.0, "Wo": 1.0}]}, "resolved.square_check[0]: D=5, Wo=1 is not a point of the tier"),
+    ({"square_check": [{"D": 5.0, "Wo": 1.0}]}, "resolved.square_check[0]: D=5, Wo=1 is not a base point"),
     ({"fine": [{"D": 0.1, "Wo": 0.5}]}, "resolved.fine[0]: D=0.1, Wo=0.5 is not a point of the tier"),
+    ({"replicate": [{"D": 1.0, "Wo": 1.0}]}, "resolved.replicate[0]: D=1, Wo=1 is not a `fine` point"),
+    ({"stiffness_points": [{"D": 0.1, "stiffness": 2.0, "variant": "stiff"}]},
+     "resolved.stiffness_points[0].variant: 'stiff' is not a sweep variant"),
     ({"n": [128.5, 257]}, "resolved.n: must be a list of whole numbers (grid sizes) (got [128.5, 257]"),
-    ({"beats": 1.5}, "resolved.beats: must be in [2, inf]"),                    # one beat: no statistical error
+    ({"n": [100, 150]}, "resolved (n 100, height 0.625)"),          # 62.5 rows: not whole
+    ({"n": [176, 264]}, "resolved (n 176, height 0.625)"),          # 110 rows: whole, but a factor 11
+    ({"finer_t_end": 3.0}, "resolved.finer_t_end: 3 cuts the beat rule short: it must be at least 4"),
+    ({"beats": 3.0}, "resolved.beats"),                             # the former fixed-beats key: unknown now
 ])
 def test_tier_configs_the_tier_would_ignore_or_truncate_are_refused(cfg, msg):
     assert msg in errors(cfg)
 
 
-def test_whole_grid_sizes_are_accepted_as_floats_and_other_grid_lists_are_checked_too():
-    assert resolved_levels(resolve_study({**BASE, "resolved": {"n": [128.0, 256.0]}})["resolved"])[(0.1, 0.3)] == [128, 256]
+def test_a_sqrt2_ladder_and_whole_sizes_given_as_floats_are_accepted():
+    res = resolve_study({**BASE, "resolved": {**BASE["resolved"], "n": [128.0, 180.0, 256.0], "height": "auto",
+                                              "fine": [], "replicate": []}})["resolved"]
+    assert tier.levels(res)[("base", 0.1, 0.3, 1.0)] == [128, 180, 256]
     with pytest.raises(ConfigError, match=r"convergence\.n: must be a list of whole numbers"):
         resolve_study({**BASE, "convergence": {"n": [64, 96.5]}})
 
 
-def test_levels_add_the_next_rung_to_fine_points():
-    cfg = resolve_study(BASE)["resolved"]
-    lv = resolved_levels(cfg)
-    assert lv[(0.1, 0.3)] == [128, 256] and lv[(0.1, 1.0)] == [128, 256, 512]
-    assert len(lv) == len(cfg["D"]) * len(cfg["Wo"])
+def test_levels_the_fine_points_get_one_rung_more_and_the_stiffness_points_join():
+    res = resolve_study(BASE)["resolved"]
+    lv = tier.levels(res)
+    assert lv[("base", 0.1, 0.3, 1.0)] == [128, 192, 288] and lv[("base", 0.1, 1.0, 1.0)] == [128, 192, 288, 432]
+    assert lv[("fixed_occlusion", 0.1, 1.0, 2.0)] == [128, 192, 288]
+    assert lv[("base", 0.1, 1.0, 4.0)] == [128, 192, 288]                   # a stiffness point is not `fine`
+    assert len(lv) == len(res["D"]) * len(res["Wo"]) + len(res["stiffness_points"])
+    assert set(tier.replicates(res)) == {("base", 100.0, 1.0, 1.0), ("base", 100.0, 3.0, 1.0)}
+    assert len(tier.replicates(res, "fine")) == 4
+
+
+def test_the_default_rung_is_the_default_studys_run_and_the_finer_rungs_keep_its_beat_rule():
+    cfg = resolve_study(BASE)
+    point = ("base", 100.0, 3.0, 1.0)
+    assert tier.path(cfg, point, 128) == "results/runs/D~100.0_Wo~3.0_stiffness~1.0.nc"
+    assert tier.path(cfg, ("fixed_occlusion", 0.1, 1.0, 2.0), 128) == \
+        "results/runs/fixed_occlusion/D~0.1_Wo~1.0_stiffness~2.0.nc"
+    assert tier.config(cfg, point, 128) == run_config(cfg, 100.0, 3.0, 1.0)        # the same run, the same file
+    fine = resolve(tier.config(cfg, point, 288))
+    own = resolve(run_config(cfg, 100.0, 3.0, 1.0))
+    assert fine["scene"]["beats"] == own["scene"]["beats"]                          # the study's beat rule
+    assert fine["time"]["t_end"] == cfg["resolved"]["finer_t_end"] < own["time"]["t_end"]
+    assert (fine["grid"]["n"], fine["grid"]["height"]) == (288, 0.625)
+    assert tier.path(cfg, point, 288) == "results/resolved/runs/base/D~100.0_Wo~3.0_stiffness~1.0_n~288.nc"
+    other = resolve_study({**BASE, "resolved": {**BASE["resolved"], "height": "auto"}})   # another box: own runs
+    assert tier.path(other, point, 128).startswith("results/resolved/runs/")
+    rep = resolve(tier.config(cfg, point, 432, replicate=True))
+    assert rep["scene"]["perturbation"]["amplitude"] > 0
+    sq = resolve(tier.square_config(cfg, 100.0, 10.0))
+    assert sq["grid"]["height"] == "auto" and sq["scene"]["beats"] == resolve(run_config(cfg, 100.0, 10.0, 1.0))["scene"]["beats"]
 
 
 def test_claim_verdicts_change_when_the_resolved_values_separate():

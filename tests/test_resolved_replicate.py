@@ -9,7 +9,7 @@ from analysis import claims, resolved
 def run(D, Wo, N, u, stat=0.004):
     return {"D": D, "Wo": Wo, "stiffness": 1.0, "N": N, "mean_u_star": u, "stat_error_u_star": stat,
             "periodic_tolerance_met": 1.0, "hf_power_fraction": 0.1, "forward_peaks": 1, "backward_peaks": 1,
-            "backflow_fraction": 0.1, "variant": "resolved"}
+            "backflow_fraction": 0.1, "variant": "base"}
 
 
 LEVELS = {128: 0.149, 256: 0.100, 512: 0.094}          # D = 100, Wo = 3 (the levels, with a settled top)

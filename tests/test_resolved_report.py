@@ -7,13 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import cost, resolved, resolved_report as rr
-from analysis.grid import run_config
-from analysis.study import resolve_study, resolved_keys
+from analysis import cost, resolved, resolved_report as rr, tier
+from analysis.study import resolve_study
 
 BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
         "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}},
-        "resolved": {"D": [0.1, 10.0, 100.0], "Wo": [0.8, 3.0], "fine": [], "square_check": []}}
+        "resolved": {"D": [0.1, 10.0, 100.0], "Wo": [0.8, 3.0], "fine": [], "replicate": [], "square_check": [],
+                     "stiffness_points": []}}
 
 
 def tier_rows(means, err, levels="128/256"):
@@ -34,15 +34,18 @@ def verdicts():
 
 
 def test_points_are_the_ones_left_within_errors():
+    """From the comparisons claims.evaluate returns, not from its sentences."""
     v = verdicts()
-    assert rr._points(v, "a-signed") == [(10.0, 3.0), (100.0, 3.0)]          # Wo = 0.8 is decided: left out
-    assert rr._points(v, "b") == [(0.1, 3.0), (100.0, 3.0)]
-    assert rr._points(v, "c-signed") == [(100.0, 0.8), (100.0, 3.0)]        # the peak and the open Wo
+    b = lambda D, Wo: ("base", D, Wo, 1.0)
+    assert rr._points(v, "a-signed") == [b(10.0, 3.0), b(100.0, 3.0)]       # Wo = 0.8 is decided: left out
+    assert rr._points(v, "b") == [b(0.1, 3.0), b(100.0, 3.0)]
+    assert rr._points(v, "c-signed") == [b(100.0, 0.8), b(100.0, 3.0)]     # the peak and the open Wo
+    assert resolved.covers(v.set_index("claim").loc["a-signed", "resolved_comparisons"])
+    assert not v.set_index("claim").loc["e", "covered"]                    # no hf column: read no run
 
 
 def hours(study, runs):
-    return sum(cost.estimate_seconds(run_config(study, D, Wo, 1.0, resolved_keys(study["resolved"], n),
-                                                variant="resolved")) for D, Wo, n in runs) / 3600
+    return sum(cost.estimate_seconds(tier.config(study, ("base", D, Wo, 1.0), n)) for D, Wo, n in runs) / 3600
 
 
 def test_deciding_runs_are_the_next_rung_priced_with_the_tiers_run_config():
@@ -52,13 +55,16 @@ def test_deciding_runs_are_the_next_rung_priced_with_the_tiers_run_config():
     a = dec.loc["a-signed"]
     assert a["runs that would decide it"].startswith("D=10 Wo=3 at N=512") and "D=100 Wo=3 at N=512" in \
         a["runs that would decide it"]
-    # by hand: N = 512 in the fitted box (320 cells in y), 3 fixed beats
-    assert a["estimated core-hours"] == round(2 * math.ceil(3 * cost.SECONDS_PER_BEAT[512] * 320 / 512) / 3600, 1)
+    # by hand: N = 512 in the fitted box (320 cells in y), the expected beats of the beat rule within finer_t_end
+    raw = tier.config(study, ("base", 100.0, 3.0, 1.0), 512)
+    assert raw["time"]["t_end"] == study["resolved"]["finer_t_end"] and raw["grid"]["height"] == 0.625
+    per_run = math.ceil(cost.expected_beats(raw) * cost.SECONDS_PER_BEAT[512] * 320 / 512)
+    assert a["estimated core-hours"] == round(2 * per_run / 3600, 1)
     assert a["estimated core-hours"] == round(hours(study, [(10.0, 3.0, 512), (100.0, 3.0, 512)]), 1)
     # the study's own base keys reach the estimate (a hand-built config would miss them): half the step, twice the cost
     slow = resolve_study({**BASE, "base": {**BASE["base"], "time": {"dt_scale": 0.5}}})
     assert rr.deciding_runs(verdicts(), TIER, slow).set_index("claim").loc["a-signed", "estimated core-hours"] == \
-        round(2 * hours(study, [(10.0, 3.0, 512), (100.0, 3.0, 512)]), 1) == 1.5
+        round(2 * hours(study, [(10.0, 3.0, 512), (100.0, 3.0, 512)]), 1)
     # a ladder of ratio 1.5: the next rung is ×1.5, not ×2
     dec15 = rr.deciding_runs(verdicts(), TIER.assign(levels="128/192"), study).set_index("claim")
     assert "D=100 Wo=3 at N=288" in dec15.loc["a-signed", "runs that would decide it"]
@@ -88,22 +94,35 @@ def test_wo10_needs_three_stokes_cells_and_the_beats_for_the_half_width():
     assert rr.wo10(default_wo10().assign(Wo=3.0), study) == []                 # no Wo >= 10 rows
 
 
-def run(D, N, m, e=0.001):
-    return {"D": D, "Wo": 1.0, "N": N, "mean_u_star": m, "stat_error_u_star": e}
+def run(D, Wo, box, m, e=0.001, method="periodic residual"):
+    return {"D": D, "Wo": Wo, "N": 128, "box": box, "mean_u_star": m, "stat_error_u_star": e, "stat_method": method}
 
 
-def test_box_check_takes_the_resolution_error_from_the_next_square_level():
-    fitted = pd.DataFrame([run(100.0, 128, 0.131), run(100.0, 192, 0.1205), run(0.1, 128, -0.09)])
-    square = pd.DataFrame([run(100.0, 128, 0.130), run(100.0, 192, 0.120), run(0.1, 128, -0.05)])
-    text = "\n".join(rr.box_check(fitted, square))
+def test_box_check_tolerance_is_the_two_runs_statistical_errors_at_equal_n():
+    square = pd.DataFrame([run(100.0, 1.0, "fitted", 0.131), run(100.0, 1.0, "square", 0.130),
+                           run(0.1, 3.0, "fitted", -0.090), run(0.1, 3.0, "square", -0.095),     # 0.005 > 0.002
+                           run(100.0, 10.0, "fitted", 0.2, 0.3, "batch_means"),
+                           run(100.0, 10.0, "square", -0.2, 0.3, "batch_means")])               # 0.4 <= 0.6
+    text = "\n".join(rr.box_check(square))
     rows = [l for l in text.splitlines() if l.startswith("|") and "---" not in l][1:]
-    cells = {(float(c[0]), int(c[2])): c for c in ([x.strip() for x in l.strip("|").split("|")] for l in rows)}
-    assert float(cells[(100.0, 128)][6]) == pytest.approx(0.010)            # |U*(128) − U*(192)|, ladder ratio 1.5
-    assert cells[(100.0, 128)][8] == "True"                                 # 0.001 <= 0.010 + 0.002
-    assert cells[(100.0, 192)][6] == "nan"                                  # finest square level
-    assert cells[(100.0, 192)][8] == "True" and cells[(0.1, 128)][8] == "False"   # 0.0005 <= 0.002; 0.04 > 0.002
-    assert "2 of 3 differences are within those errors" in text and "D = 0.1, Wo = 1, N = 128" in text
-    assert rr.box_check(fitted, None) == [] and rr.box_check(fitted, square.assign(N=64)) == []
+    cells = {(float(c[0]), float(c[1])): c for c in ([x.strip() for x in l.strip("|").split("|")] for l in rows)}
+    assert cells[(100.0, 1.0)][-1] == "True" and float(cells[(100.0, 1.0)][6]) == pytest.approx(0.002)
+    assert cells[(0.1, 3.0)][-1] == "False"                 # a box effect 2.5x the statistical errors is caught
+    assert cells[(100.0, 10.0)][-1] == "True" and cells[(100.0, 10.0)][7] == "batch means"
+    assert "2 of 3 differences are within those errors" in text
+    assert "holds at Wo = 1, 10" in text and "does not hold at Wo = 3" in text
+    assert rr.box_check(None) == [] and rr.box_check(square[square.box == "fitted"]) == []
+
+
+def test_old_gap_is_the_third_beat_against_the_periodic_mean():
+    runs = pd.DataFrame([{"variant": "base", "D": 0.1, "Wo": 3.0, "stiffness": 1.0, "N": 128, "mean_u_star": -0.167,
+                          "three_beat_mean": -0.141, "beats_used": 6},
+                         {"variant": "base", "D": 0.1, "Wo": 3.0, "stiffness": 1.0, "N": 192, "mean_u_star": -0.15,
+                          "three_beat_mean": np.nan, "beats_used": 5}])
+    g = rr.old_gap(runs)
+    assert len(g) == 1 and g.gap.iloc[0] == pytest.approx(0.026)
+    assert resolved.third_beat_mean(np.array([0.1, 0.2, 0.3, 0.4])) == 0.3
+    assert math.isnan(resolved.third_beat_mean(np.array([0.1, 0.2])))
 
 
 def test_cost_table_measures_seconds_per_beat_at_the_runs_frequency():

@@ -61,7 +61,12 @@ def test_bad_sweep_config_refused(tmp_path):
                                           ("{square_check: [{D: 5.0, Wo: 1.0}]}", "resolved.square_check[0]"),
                                           ("{fine: [{D: 0.1, Wo: 0.5}]}", "resolved.fine[0]"),
                                           ("{n: [128.5, 257]}", "resolved.n: must be a list of whole numbers"),
-                                          ("{beats: 1.0}", "resolved.beats: must be in [2, inf]")])
+                                          ("{beats: 3.0}", "resolved.beats: unknown key"),   # the former fixed beats
+                                          ("{finer_t_end: 0.5}", "resolved.finer_t_end: 0.5 cuts the beat rule short"),
+                                          ("{n: [176, 264]}", "resolved (n 176, height 0.625)"),   # 110 rows: 11
+                                          ("{replicate: [{D: 1.0, Wo: 1.0}]}", "resolved.replicate[0]"),
+                                          ("{stiffness_points: [{D: 0.1, stiffness: 2.0, variant: x}]}",
+                                           "resolved.stiffness_points[0].variant")])
 def test_bad_resolved_tier_refused_with_exit_2(tmp_path, resolved, key):
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
@@ -197,27 +202,40 @@ def test_grid_cells_reads_the_grid_from_a_run_without_fields():
 
 
 def test_smoke_resolved_target_and_its_report_section(smoke):
-    """`snakemake resolved`: each point on its own ladder in the fitted box (ny = 0.625 n), the per-point table,
-    the tier section with the claims at both tiers and the comparison figure; the next `snakemake` puts the
-    section into the report beside the claims."""
+    """`snakemake resolved`: each point on its own ladder (the N = 64 rung is the default study's own file, no
+    second copy), a stiffness point of a sweep variant, the fine point's second realisation, the square-box
+    check, the per-point table with its GCI terms, the tier section with the claims at both tiers and the
+    comparison figure; the next `snakemake` puts the section into the report beside the claims."""
     cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
     p = smk("resolved", "--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     res = smoke / "results"
     t = pd.read_csv(res / "tables" / "resolved.csv")
-    assert sorted(t.D) == [0.1, 100.0] and list(t.levels.sort_values()) == ["48/96", "48/96/192"]
+    assert sorted(zip(t.variant, t.D, t.stiffness)) == [("base", 0.1, 1.0), ("base", 100.0, 1.0),
+                                                          ("fixed_occlusion", 0.1, 0.5)]
+    assert sorted(t.levels) == ["64/96", "64/96", "64/96/144"]
     assert np.isfinite(t.mean_u_star).all() and np.isfinite(t.resolution_error).all()
-    assert np.isfinite(t.error_u_star).all() and (t.error_u_star > t.resolution_error).all()   # + stat error
-    with xr.open_dataset(res / "resolved" / "runs" / "D~100.0_Wo~1.0_n~192.nc") as ds:
-        assert grid_cells(ds) == (192, 120) and ds.attrs["box_height"] == 0.625
-    with xr.open_dataset(res / "resolved" / "replicate" / "D~100.0_Wo~1.0_n~192.nc") as ds:   # the fine point's
-        cfg_rep = json.loads(ds.attrs["config"])                                                  # 2nd realisation
-        assert grid_cells(ds) == (192, 120) and cfg_rep["scene"]["perturbation"]["amplitude"] > 0
-    fine, coarse = t.set_index("D").loc[100.0], t.set_index("D").loc[0.1]
+    assert (t.fs > 0).all() and (t.resolution_error > 0).all()
+    # the smoke runs last 0.1 beat: no statistical error, so the total error is unknown (never silently GCI only)
+    assert (np.isnan(t.error_u_star) == np.isnan(t.stat_error)).all()
+    known = t[np.isfinite(t.stat_error)]
+    assert (known.error_u_star >= known.resolution_error + known.stat_error).all()
+    tier_files = sorted(p.name for p in (res / "resolved" / "runs").rglob("*.nc"))
+    assert not [f for f in tier_files if f.endswith("_n~64.nc")] and len(tier_files) == 4   # 64: the study's own
+    with xr.open_dataset(res / "resolved" / "runs" / "base" / "D~100.0_Wo~1.0_stiffness~1.0_n~144.nc") as ds:
+        assert grid_cells(ds) == (144, 144)
+        assert json.loads(ds.attrs["config"])["scene"]["beats"]["min"] == 1            # the study's beat rule
+    rep_file = res / "resolved" / "replicate" / "base" / "D~100.0_Wo~1.0_stiffness~1.0_n~144.nc"
+    with xr.open_dataset(rep_file) as ds:                                                # the fine point's
+        cfg_rep = json.loads(ds.attrs["config"])                                         # 2nd realisation
+        assert grid_cells(ds) == (144, 144) and cfg_rep["scene"]["perturbation"]["amplitude"] > 0
+    fine, coarse = t.set_index("D").loc[100.0], t[(t.D == 0.1) & (t.variant == "base")].iloc[0]
     assert fine.reproducible in (0, 1) and np.isfinite(fine.replicate_mean_u_star) and coarse.reproducible == -1
     assert fine.spread_u_star == pytest.approx(abs(fine.finest_mean_u_star - fine.replicate_mean_u_star))
+    assert (res / "resolved" / "square" / "D~100.0_Wo~10.0_n~64.nc").exists()
     section = (res / "resolved.md").read_text()
     assert "### The claims at both tiers" in section and "resolved Wo <= 3" in section
+    assert "### Fitted box against the square box" in section          # (the former-tier gap needs 3 beats)
     assert (res / "figures" / "mean_ustar_vs_wo_resolved.png").stat().st_size > 1000
     p = smk("--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]

@@ -7,9 +7,9 @@ import pandas as pd
 from snakemake.utils import Paramspace
 
 from analysis.cost import estimate_seconds, memory_mb, request_minutes
-from analysis.grid import REPLICATE, fmt, run_config, sweep_table, variant_set, variant_table
+from analysis.grid import fmt, run_config, sweep_table, variant_table
 from analysis.stability import rubber_band
-from analysis.study import default_n, resolve_study, resolved_keys
+from analysis.study import default_n, resolve_study
 from solver.schema import ConfigError
 
 try:                                      # every default filled; a bad key (study or solver) fails here
@@ -86,22 +86,3 @@ def conv_config(wc):
                                                  **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
 
 
-def res_config(wc):
-    """Solver config of a resolved-tier run (resolved.smk)."""
-    res = config["resolved"]
-    return run_config(config, wc.D, wc.Wo, res["stiffness"], resolved_keys(res, int(wc.n)), variant="resolved")
-
-
-def res_replicate_config(wc):
-    """Solver config of a resolved-tier run's second realisation: the perturbed initial wall of the default
-    tier's replicates (statistics.perturbation)."""
-    res = config["resolved"]
-    return run_config(config, wc.D, wc.Wo, res["stiffness"],
-                      {**resolved_keys(res, int(wc.n)), **variant_set(config, REPLICATE)}, variant="resolved")
-
-
-def res_square_config(wc):
-    """Solver config of a resolved-tier run in the square box (the fitted-box check)."""
-    res = config["resolved"]
-    return run_config(config, wc.D, wc.Wo, res["stiffness"], resolved_keys(res, int(wc.n), "auto"),
-                      variant="resolved")

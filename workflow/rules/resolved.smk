@@ -1,18 +1,32 @@
-# The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, a resolved
-# value per point from its own levels (analysis/resolved.py), the claims decided from them beside the default tier.
-from analysis.study import resolved_levels, resolved_replicates
+# The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, each run to
+# the study's own periodic-state rule, a grid-convergence estimate per point (analysis/resolved.py), the claims
+# decided from them beside the default tier. The rung at the default N in the study's box is the default
+# study's own run (analysis/tier.py: one simulation, one file).
+from analysis import tier
 
 RES = config["resolved"]
-RES_LEVELS = resolved_levels(RES)
-RES_RUNS = [f"results/resolved/runs/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}.nc" for (D, Wo), ns in RES_LEVELS.items()
-            for n in ns]
-# second realisations (perturbed initial wall) of the `fine` points at their finest level
-RES_REPLICATES = [f"results/resolved/replicate/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{n}.nc"
-                  for (D, Wo), n in resolved_replicates(RES).items()]
-# the same points, N and beats in the square box: the fitted box is checked against them
-RES_SQUARE = [f"results/resolved/square/D~{fmt(p['D'])}_Wo~{fmt(p['Wo'])}_n~{n}.nc" for p in RES["square_check"]
-              for n in RES["n"]]
+RES_LEVELS = tier.levels(RES)
+RES_RUNS = {tier.path(config, p, n): list(p) for p, ns in RES_LEVELS.items() for n in ns}
+RES_REPLICATES = {tier.replicate_path(p, n): list(p) for p, n in tier.replicates(RES).items()}
+# study points at the default N in the square box: the fitted box is checked against them at equal N
+RES_SQUARE = {tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)}
 RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
+
+
+def tier_point(wc):
+    return (wc.variant, float(wc.D), float(wc.Wo), float(wc.stiffness))
+
+
+def tier_run_config(wc):
+    return tier.config(config, tier_point(wc), int(wc.n))
+
+
+def tier_replicate_config(wc):
+    return tier.config(config, tier_point(wc), int(wc.n), replicate=True)
+
+
+def tier_square_config(wc):
+    return tier.square_config(config, float(wc.D), float(wc.Wo))
 
 
 rule resolved:
@@ -22,20 +36,20 @@ rule resolved:
 
 rule resolved_run:
     output:
-        "results/resolved/runs/D~{D}_Wo~{Wo}_n~{n}.nc",
+        "results/resolved/runs/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.nc",
     log:
-        "results/logs/resolved/D~{D}_Wo~{Wo}_n~{n}.log",
+        "results/logs/resolved/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.log",
     benchmark:
-        "results/benchmarks/resolved/D~{D}_Wo~{Wo}_n~{n}.tsv"
+        "results/benchmarks/resolved/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
     params:
-        solver=res_config,
+        solver=tier_run_config,
     threads: RES["threads"]
     resources:
-        runtime=lambda wc: request_minutes(res_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(res_config(wc)),
-        mem_mb=lambda wc: memory_mb(res_config(wc)),
+        runtime=lambda wc: request_minutes(tier_run_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(tier_run_config(wc)),
+        mem_mb=lambda wc: memory_mb(tier_run_config(wc)),
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -44,20 +58,20 @@ rule resolved_run:
 
 rule resolved_replicate_run:
     output:
-        "results/resolved/replicate/D~{D}_Wo~{Wo}_n~{n}.nc",
+        "results/resolved/replicate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.nc",
     log:
-        "results/logs/resolved/replicate_D~{D}_Wo~{Wo}_n~{n}.log",
+        "results/logs/resolved/replicate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.log",
     benchmark:
-        "results/benchmarks/resolved/replicate_D~{D}_Wo~{Wo}_n~{n}.tsv"
+        "results/benchmarks/resolved/replicate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
     params:
-        solver=res_replicate_config,
+        solver=tier_replicate_config,
     threads: RES["threads"]
     resources:
-        runtime=lambda wc: request_minutes(res_replicate_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(res_replicate_config(wc)),
-        mem_mb=lambda wc: memory_mb(res_replicate_config(wc)),
+        runtime=lambda wc: request_minutes(tier_replicate_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(tier_replicate_config(wc)),
+        mem_mb=lambda wc: memory_mb(tier_replicate_config(wc)),
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -68,18 +82,18 @@ rule resolved_square_run:
     output:
         "results/resolved/square/D~{D}_Wo~{Wo}_n~{n}.nc",
     log:
-        "results/logs/resolved/square_D~{D}_Wo~{Wo}_n~{n}.log",
+        "results/logs/resolved/square/D~{D}_Wo~{Wo}_n~{n}.log",
     benchmark:
-        "results/benchmarks/resolved/square_D~{D}_Wo~{Wo}_n~{n}.tsv"
+        "results/benchmarks/resolved/square/D~{D}_Wo~{Wo}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
     params:
-        solver=res_square_config,
+        solver=tier_square_config,
     threads: RES["threads"]
     resources:
-        runtime=lambda wc: request_minutes(res_square_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(res_square_config(wc)),
-        mem_mb=lambda wc: memory_mb(res_square_config(wc)),
+        runtime=lambda wc: request_minutes(tier_square_config(wc)),
+        est_core_s=lambda wc: estimate_seconds(tier_square_config(wc)),
+        mem_mb=lambda wc: memory_mb(tier_square_config(wc)),
     conda:
         "../envs/heartpump.yaml"
     script:
@@ -88,12 +102,14 @@ rule resolved_square_run:
 
 rule resolved_table:
     input:
-        runs=RES_RUNS,
-        replicates=RES_REPLICATES,
+        runs=list(RES_RUNS),
+        replicates=list(RES_REPLICATES),
+        square=list(RES_SQUARE),
+        fitted=[run_path(D, Wo, 1.0) for D, Wo in RES_SQUARE.values()],
         default="results/tables/mean_velocity.csv",
         convergence="results/tables/convergence.csv",
-        square=RES_SQUARE,
-        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f) for f in ("resolved.py", "resolved_report.py", "claims.py", "gci.py")],
+        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f)
+                           for f in ("resolved.py", "resolved_report.py", "claims.py", "gci.py", "tier.py")],
     output:
         table="results/tables/resolved.csv",
         section="results/resolved.md",
@@ -102,6 +118,8 @@ rule resolved_table:
         "results/logs/resolved/table.log",
     params:
         config=RES,
+        points=RES_RUNS,
+        replicate_points=RES_REPLICATES,
     threads: 1
     resources:
         runtime=15,
