@@ -1,6 +1,7 @@
 """FitzHugh-Nagumo cable (excitable form) with implicit diffusion, and the muscle driver k = k_m·max(v, 0)⁴.
 
-    ∂v/∂t = D v_ss + v(1 − v)(v − v_a) − w + I(s, t),   ∂w/∂t = ε(v − γw),   v_s = 0 at both ends.
+    ∂v/∂t = D v_ss + v(1 − v)(v − v_a) − w + I(s, t),   ∂w/∂t = ε(v − γw),   v_s = 0 at both ends
+    (no-flux, the default) or v = 0 at both ends (`ends='dirichlet'`: held at the end faces, ghost cell −v).
 
 Cell-centred finite volumes on its own uniform grid; IMEX Euler: reaction explicit, diffusion backward Euler
 (a constant tridiagonal matrix factorised once, Thomas sweeps per step): unconditionally stable in D·Δt/dx².
@@ -24,20 +25,32 @@ def auto_dx(D, dx_max=1.0):
     return min(dx_max, math.sqrt(2.0 * D) / 5.0)
 
 
+ENDS = ("no_flux", "dirichlet")
+
+
+def end_coefficient(r, ends):
+    """The end cells' diagonal term of −r·L: r with no flux (v_s = 0), 3r with v = 0 held at the end faces
+    (ghost cell v_ghost = −v_end: the face value (v_end + v_ghost)/2 is 0)."""
+    if ends not in ENDS:
+        raise ValueError(f"cable ends {ends!r}: choose one of {ENDS}")
+    return r if ends == "no_flux" else 3.0 * r
+
+
 @njit(cache=True)
-def factorise(n, r):
-    """Thomas factorisation of (I − r·L), L the no-flux second difference: returns (c', 1/denominators)."""
+def factorise(n, r, e):
+    """Thomas factorisation of (I − r·L), L the second difference with end diagonal e (r: no flux; 3r:
+    v = 0 at the end faces): returns (c', 1/denominators)."""
     cp = np.empty(n)
     inv = np.empty(n)
     if n == 1:
         cp[0] = 0.0
         inv[0] = 1.0
         return cp, inv
-    b0 = 1.0 + r
+    b0 = 1.0 + e
     inv[0] = 1.0 / b0
     cp[0] = -r * inv[0]
     for i in range(1, n):
-        b = 1.0 + (r if i == n - 1 else 2.0 * r)
+        b = 1.0 + (e if i == n - 1 else 2.0 * r)
         den = b + r * cp[i - 1]
         inv[i] = 1.0 / den
         cp[i] = -r * inv[i]
@@ -64,10 +77,13 @@ def fhn_step(v, w, stim, amp, dt, va, eps, gamma, r, cp, inv, work):
 
 class Cable:
     """v, w on `nodes` cells over [0, length] (FHN length units). `pacemaker` = (s0, s1) in cable fractions.
-    The stimulus is on for `stimulus_duration` FHN time units at the start of each beat of `beat` units."""
+    The stimulus is on for `stimulus_duration` FHN time units at the start of each beat of `beat` units.
+    `ends`: 'no_flux' (v_s = 0) or 'dirichlet' (v = 0 at s = 0 and s = length)."""
 
-    def __init__(self, params, length, nodes, pacemaker, dt, beat=128.0):
+    def __init__(self, params, length, nodes, pacemaker, dt, beat=128.0, ends="no_flux"):
         self.p, self.length, self.n, self.dt, self.beat = params, float(length), int(nodes), float(dt), float(beat)
+        end_coefficient(0.0, ends)
+        self.ends = ends
         self.dx = self.length / self.n
         self.s = (np.arange(self.n) + 0.5) * self.dx
         self.v = np.zeros(self.n)
@@ -87,8 +103,14 @@ class Cable:
         within a segment of constant dt, no drift; a run that sets dt once before stepping has t = steps·dt)."""
         self.dt = float(dt)
         self.r = self.p.D * self.dt / self.dx**2
-        self._cp, self._inv = factorise(self.n, self.r)
+        self._cp, self._inv = factorise(self.n, self.r, end_coefficient(self.r, self.ends))
         self.t_base, self.steps_base = self.t, self.steps
+
+    def set_ends(self, ends):
+        """Switch the boundary condition ('no_flux' or 'dirichlet') and refactorise at the current dt (the
+        clock is not touched)."""
+        self.ends = ends
+        self._cp, self._inv = factorise(self.n, self.r, end_coefficient(self.r, ends))
 
     def stimulus_on(self, t):
         return (t % self.beat) < self.p.stimulus_duration

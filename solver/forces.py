@@ -45,6 +45,13 @@ def target_forces(X, idx, k, Y, F, support):
         F[i, 1] += k[s] * (Y[s, 1] - X[i, 1])
 
 
+@njit(cache=True, fastmath=True)
+def axis_target_forces(X, idx, k, Y, axis, F):
+    for s in range(idx.shape[0]):
+        i = idx[s]
+        F[i, axis] += k[s] * (Y[s] - X[i, axis])
+
+
 class Springs:
     """Hookean springs between point pairs (a, b): E = ½ k (|X_b − X_a| − R)². `stiffness` may be reset
     every step (muscles)."""
@@ -108,6 +115,24 @@ class Targets:
 
 
 
+class AxisTargets:
+    """Tethers along one axis: F_axis = k (Y − X_axis), E = ½ k (X_axis − Y)²; the other component is free
+    (the racetrack's axial tethers hold flexible-wall points at their x and let them move in y)."""
+    kind = "axis_targets"
+    def __init__(self, idx, stiffness, Y, axis=0, name="axis_targets"):
+        self.idx = np.ascontiguousarray(idx, dtype=np.int64)
+        self.stiffness = np.ascontiguousarray(np.broadcast_to(stiffness, self.idx.shape), dtype=float).copy()
+        self.Y = np.ascontiguousarray(np.broadcast_to(Y, self.idx.shape), dtype=float).copy()
+        self.axis, self.name = int(axis), name
+
+    def add(self, X, t, F):
+        axis_target_forces(X, self.idx, self.stiffness, self.Y, self.axis, F)
+
+    def energy(self, X):
+        return 0.5 * np.sum(self.stiffness * (X[self.idx, self.axis] - self.Y) ** 2)
+
+
+
 class ForceSet:
     """The total node force of several models. Models attached to a rigid support (Targets with
     support=True) see the support points at their targets Y, so the support takes their load
@@ -133,4 +158,4 @@ class ForceSet:
             s.add(X, t, F)
 
 
-FORCES = {"springs": Springs, "beams": Beams, "targets": Targets}
+FORCES = {"springs": Springs, "beams": Beams, "targets": Targets, "axis_targets": AxisTargets}

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..fhn import MuscleDriver
-from ..forces import Beams, Springs, Targets
+from ..forces import AxisTargets, Beams, Springs, Targets
 from ..grid import nearest_fft_heights
 from ..model import IBModel, box_lengths, make_grid
 from ..schema import ConfigError, Spec
@@ -36,6 +36,11 @@ SCHEMA = {
                             lo_open=True, units="L"),
     "pericardium_offset": Spec("number", 0.05, "gap between flexible walls and pericardium ((Dp − d)/2, Dp = 2d)",
                                lo=0, lo_open=True, units="L"),
+    "flexible_spans_straight": Spec("bool", False, "the flexible section spans the whole bottom straight (no rigid "
+                                    "stubs; the pericardium's caps at the straight's ends; scene.flexible_length is "
+                                    "then derived = scene.straight_length and recorded; the Ciona C code's model)"),
+    "pericardium_caps": Spec("number", 0.5, "where each pericardium cap sits on its rigid stub, as a fraction of "
+                             "the stub from the flexible section's end (0) to the half circle (1)", lo=0, hi=1),
     "spacing": Spec("number", 0.5, "Lagrangian point spacing as a fraction of h", lo=0.1, hi=1.0),
     "stretching_stiffness": Spec("number", 30.0, "reference wall stretching stiffness S (tension per strain)",
                                  lo=0, lo_open=True, units="M L T-2"),
@@ -45,6 +50,18 @@ SCHEMA = {
                              lo=0, lo_open=True, units="M L-1 T-2"),
     "rigid_support": Spec("bool", True, "the rigid parts take the load of the flexible walls tethered to them "
                           "(false: the tethers pull the target points, 0.18 h at κ = 1e6, N = 128)"),
+    "outer_stretching_factor": Spec("number", 1.0, "the outer wall's stretching stiffness as a multiple of S "
+                                    "(flexible section and, with rigid_loop_springs, the rigid loop)", lo=0,
+                                    lo_open=True, hi=1e3),
+    "inner_stretching_factor": Spec("number", 1.0, "the inner wall's stretching stiffness as a multiple of S "
+                                    "(the Ciona C code: 4)", lo=0, lo_open=True, hi=1e3),
+    "rigid_loop_springs": Spec("number", 0.0, "springs between neighbours along each wall's rigid loop (the part "
+                               "held by targets, closing the loop), tension per strain = this × the wall's "
+                               "stretching stiffness, rest length the initial spacing; 0: none; needs "
+                               "rigid_support: false (supports take their load); the C code: 1", lo=0, hi=1e3),
+    "axial_tether_stiffness": Spec("number", 0.0, "κ_x of tethers holding each flexible-wall point at its initial x "
+                                   "(along the tube; y free), node stiffness κ_x·ds; 0: none; the C code keeps "
+                                   "these targets (= its target stiffness)", lo=0, units="M L-1 T-2"),
     "muscle": {
         "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
                     lo=0, lo_open=True, units="M L-1 T-2"),
@@ -65,7 +82,10 @@ SCHEMA = {
                           "(a second realisation of the same run)", lo=0, hi=0.5),
         "seed": Spec("integer", 0, "seed of the initial displacement", lo=0),
     },
-    "fhn": fhn_schema(),
+    "fhn": {**fhn_schema(),
+            "ends": Spec("string", "no_flux", "boundary condition at both ends of the cable (the excitable region's "
+                         "bounds): no_flux (v_s = 0) or dirichlet (v = 0 held there, the C code's)",
+                         choices=["no_flux", "dirichlet"])},
     "beats": {
         "min": Spec("integer", 3, "minimum number of beats", lo=1),
         "tol": Spec("number", 0.05, "periodic-state tolerance: |ΔŪ*| / max(|Ū*|, floor) between beats", lo=0),
@@ -120,6 +140,12 @@ def derive(cfg, given):
         errs += [f"scene.muscle.{k} and scene.muscle.k_m: scene.muscle.{k} sets the auto rule of k_m, which a given "
                  f"k_m = {sc['muscle']['k_m']!r} replaces; give one of them" for k in AUTO_K_M
                  if f"scene.muscle.{k}" in given]
+    if sc["flexible_spans_straight"]:
+        errs += [f"{k} and scene.flexible_spans_straight: {why} (got {k} = {sc[k.split('.')[1]]!r}); give one "
+                 "of them" for k, why in (("scene.flexible_length", "the flexible section spans the whole straight"),
+                                          ("scene.pericardium_caps", "there are no rigid stubs: the caps sit at "
+                                           "the straight's ends")) if k in given]
+        sc["flexible_length"] = sc["straight_length"]
     if "scene.perturbation.seed" in given and sc["perturbation"]["amplitude"] <= 0:
         errs.append("scene.perturbation.seed and scene.perturbation.amplitude: the seed is used only by a "
                     "perturbation, and scene.perturbation.amplitude is 0; give both or neither")
@@ -158,9 +184,14 @@ def y_extent(sc):
 def check(cfg):
     sc, L = cfg["scene"], cfg["grid"]["length"]
     errs = check_fhn(sc["fhn"])
-    if sc["flexible_length"] >= sc["straight_length"]:
+    if sc["flexible_length"] >= sc["straight_length"] and not sc["flexible_spans_straight"]:
         errs.append(f"scene.flexible_length: must be < scene.straight_length = {sc['straight_length']} "
-                    f"(rigid stubs hold the pericardium caps) (got {sc['flexible_length']})")
+                    f"(rigid stubs hold the pericardium caps; scene.flexible_spans_straight: true for a whole "
+                    f"flexible straight) (got {sc['flexible_length']})")
+    if sc["rigid_loop_springs"] > 0 and sc["rigid_support"]:
+        errs.append(f"scene.rigid_loop_springs and scene.rigid_support: with rigid supports the rigid loop takes "
+                    f"no load, so its springs would do nothing (got scene.rigid_loop_springs = "
+                    f"{sc['rigid_loop_springs']!r}); set scene.rigid_support: false or scene.rigid_loop_springs: 0")
     R_o = sc["inner_radius"] + sc["diameter"]
     width = sc["straight_length"] + 2 * R_o
     height = 2 * R_o
@@ -196,7 +227,7 @@ def build_structure(cfg):
     ds = sc["spacing"] * grid_len / n
     box = grid_len if cfg["grid"].get("height", "auto") == "auto" else box_lengths(cfg)
     geo = Geometry(box, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["flexible_length"],
-                   sc["pericardium_offset"], ds)
+                   sc["pericardium_offset"], ds, sc["pericardium_caps"], sc["flexible_spans_straight"])
     st = Structure(ds)
     idx = {}
     for wall, P, flex in (("outer", geo.outer, geo.outer_flex), ("inner", geo.inner, geo.inner_flex)):
@@ -208,7 +239,10 @@ def build_structure(cfg):
         idx[wall] = loop
         end = np.nonzero(geo.outer_end if wall == "outer" else geo.inner_end)[0]
         idx[wall + "_chain"] = loop[end[0]: end[1] + 1]                  # tethered end ... tethered end
-        idx[wall + "_beam_chain"] = loop[end[0] - 1: end[1] + 2]         # clamped: one rigid point beyond
+        # clamped: one rigid point beyond each end (around the closed loop: with a whole flexible straight the
+        # first point is the loop's start, and the one before it the left half circle's last)
+        idx[wall + "_beam_chain"] = np.take(loop, np.arange(end[0] - 1, end[1] + 2), mode="wrap")
+        idx[wall + "_rigid_loop"] = np.take(loop, np.arange(end[1], end[0] + len(loop) + 1), mode="wrap")
     st.add_group("pericardium", geo.pericardium)
     st.finalize()
     return geo, st, idx
@@ -226,6 +260,7 @@ def build_model(cfg):
     geo, st, idx = build_structure(cfg)
     ds, d = st.ds, sc["diameter"]
     S = sc["stretching_stiffness"] * sc["stiffness"]
+    S_wall = {w: S * sc[f"{w}_stretching_factor"] for w in ("outer", "inner")}
     B = sc["bending_stiffness"] * sc["stiffness"]
     held = np.concatenate([st.groups[g] for g in ("rigid_outer", "rigid_inner", "pericardium")])
     forces = [Targets(held, sc["target_stiffness"] * ds, st.X[held], name="targets",
@@ -233,14 +268,28 @@ def build_model(cfg):
     for wall in ("outer", "inner"):
         ch = idx[wall + "_chain"]
         rest = np.linalg.norm(st.X[ch[1:]] - st.X[ch[:-1]], axis=1)
-        forces.append(Springs(ch[:-1], ch[1:], S / geo.ds_flex, rest, name=f"{wall}_springs"))
+        forces.append(Springs(ch[:-1], ch[1:], S_wall[wall] / geo.ds_flex, rest, name=f"{wall}_springs"))
         bc = idx[wall + "_beam_chain"]
-        forces.append(Beams(bc[:-2], bc[1:-1], bc[2:], B / geo.ds_flex**3, name=f"{wall}_beams"))
+        # a whole flexible straight is clamped to points on the half circles: its rest shape there is the initial
+        # one (otherwise straight, as with the collinear stubs)
+        curv = (st.X[bc[:-2]] - 2 * st.X[bc[1:-1]] + st.X[bc[2:]]) if geo.full else None
+        forces.append(Beams(bc[:-2], bc[1:-1], bc[2:], B / geo.ds_flex**3, curv, name=f"{wall}_beams"))
+        if sc["rigid_loop_springs"] > 0:
+            rl = idx[wall + "_rigid_loop"]
+            rest = np.linalg.norm(st.X[rl[1:]] - st.X[rl[:-1]], axis=1)
+            forces.append(Springs(rl[:-1], rl[1:], sc["rigid_loop_springs"] * S_wall[wall] / rest, rest,
+                                  name=f"{wall}_rigid_loop_springs"))
     fo, fi = st.groups["flexible_outer"], st.groups["flexible_inner"]
+    if sc["axial_tether_stiffness"] > 0:
+        tethered = np.concatenate([fo, fi])
+        forces.append(AxisTargets(tethered, sc["axial_tether_stiffness"] * geo.ds_flex, st.X[tethered, 0], axis=0,
+                                  name="axial_tethers"))
     k_m = muscle_k(sc, mu, rho)
     muscles = Springs(fi, fo, 0.0, sc["muscle"]["rest_length"] * d, name="muscles")
     f = sc["fhn"]
     cable = make_cable(sc["D"], f, 0.025)
+    if f["ends"] != "no_flux":
+        cable.set_ends(f["ends"])
     station_s = (geo.stations - f["excitable"][0]) * f["length"]
     pm = (geo.stations >= f["pacemaker"][0]) & (geo.stations <= f["pacemaker"][1])    # stimulus-region muscles
     region = sc["muscle"]["region"]

@@ -15,17 +15,18 @@ def _arc(centre, R, th0, th1, ds):
     return np.stack([centre[0] + R * np.cos(th), centre[1] + R * np.sin(th)], 1)
 
 
-def wall_loop(c, R, half, x_flex, ds):
+def wall_loop(c, R, half, x_flex, ds, full=False):
     """Closed counter-clockwise racetrack of radius R: bottom straight (with the flexible stations x_flex
-    used exactly), right half circle, top straight, left half circle. Returns (points, flexible mask,
-    end-tether mask) in loop order."""
+    used exactly), right half circle, top straight, left half circle. `full`: the flexible stations span the
+    whole bottom straight (no rigid stubs; the right half circle starts after the last station). Returns
+    (points, flexible mask, end-tether mask) in loop order."""
     y = c[1] - R
     xl, xr = c[0] - half, c[0] + half
-    left = _segment((xl, y), (x_flex[0], y), ds)
+    left = np.empty((0, 2)) if full else _segment((xl, y), (x_flex[0], y), ds)
     right = _segment((x_flex[-1], y), (xr, y), ds)[1:]
     flex = np.stack([x_flex, np.full_like(x_flex, y)], 1)
-    pts = [left, flex, right,
-           _arc((xr, c[1]), R, -np.pi / 2, np.pi / 2, ds),
+    bend = _arc((xr, c[1]), R, -np.pi / 2, np.pi / 2, ds)
+    pts = [left, flex, right, bend[1:] if full else bend,
            _segment((xr, c[1] + R), (xl, c[1] + R), ds),
            _arc((xl, c[1]), R, np.pi / 2, 3 * np.pi / 2, ds)]
     P = np.concatenate(pts)
@@ -43,19 +44,25 @@ def polygon_area(P):
 
 class Geometry:
     """All positions and index sets of the racetrack (no forces). Lengths in box units. `box`: the side of the
-    square box, or (Lx, Ly) of a rectangular one; the racetrack is centred at (Lx/2, Ly/2)."""
+    square box, or (Lx, Ly) of a rectangular one; the racetrack is centred at (Lx/2, Ly/2). `full`: the
+    flexible section spans the whole bottom straight (flexible = straight; its end stations are the straight's
+    ends); `caps`: where the pericardium's caps sit on each rigid stub, 0 at the flexible section's end ... 1 at
+    the half circle (with `full` both are the straight's ends)."""
 
-    def __init__(self, box, d, R_i, straight, flexible, offset, ds):
+    def __init__(self, box, d, R_i, straight, flexible, offset, ds, caps=0.5, full=False):
         Lx, Ly = (box, box) if np.isscalar(box) else box
         self.box = (float(Lx), float(Ly))
         c = (0.5 * Lx, 0.5 * Ly)
         self.c, self.d, self.R_i, self.R_o = c, d, R_i, R_i + d
         self.half, self.flexible_length, self.offset, self.ds = 0.5 * straight, flexible, offset, ds
+        self.caps, self.full = caps, bool(full)
         m = max(4, int(np.ceil(flexible / ds)))
         self.x_flex = c[0] - 0.5 * flexible + flexible * np.arange(m + 1) / m
+        if full:                                  # the end stations exactly at the straight's ends
+            self.x_flex[0], self.x_flex[-1] = c[0] - self.half, c[0] + self.half
         self.ds_flex = flexible / m
-        self.outer, self.outer_flex, self.outer_end = wall_loop(c, self.R_o, self.half, self.x_flex, ds)
-        self.inner, self.inner_flex, self.inner_end = wall_loop(c, R_i, self.half, self.x_flex, ds)
+        self.outer, self.outer_flex, self.outer_end = wall_loop(c, self.R_o, self.half, self.x_flex, ds, full)
+        self.inner, self.inner_flex, self.inner_end = wall_loop(c, R_i, self.half, self.x_flex, ds, full)
         self.pericardium = self._pericardium(ds)
         self.stations = (self.x_flex[1:-1] - self.x_flex[0]) / flexible   # muscle stations, section fraction
         ys = c[1] + R_i + (np.arange(self._section_points()) + 0.5) * d / self._section_points()
@@ -65,10 +72,11 @@ class Geometry:
         return max(8, int(round(self.d / self.ds)))
 
     def _pericardium(self, ds):
-        """Lines `offset` below the outer flexible wall and above the inner one, closed by end caps at the
-        midpoints of the rigid straight stubs between the flexible section and the half circles."""
+        """Lines `offset` below the outer flexible wall and above the inner one, closed by end caps on the
+        rigid straight stubs between the flexible section and the half circles, at the fraction `caps` of
+        each stub from the flexible end (0.5: the stubs' midpoints)."""
         c, y_o, y_i = self.c, self.c[1] - self.R_o, self.c[1] - self.R_i
-        stub = 0.5 * (self.half - 0.5 * self.flexible_length)
+        stub = self.caps * (self.half - 0.5 * self.flexible_length)
         xa, xb = c[0] - 0.5 * self.flexible_length - stub, c[0] + 0.5 * self.flexible_length + stub
         lo, hi = y_o - self.offset, y_i + self.offset
         parts = [_segment((xa, lo), (xb, lo), ds, include_end=True),

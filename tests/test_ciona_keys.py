@@ -1,0 +1,290 @@
+"""The keys that let the racetrack express the Ciona model of Waldrop & Miller's C program (issue 27, item 1):
+per-wall stretching stiffness, springs along the rigid loop, axial tethers, a flexible section spanning the whole
+straight, where the pericardium's caps sit, FHN ends held at v = 0. Each: its physics, its refusal (exit 2
+naming the key), and all of them at their defaults leave a run bitwise unchanged."""
+import hashlib
+import math
+
+import numpy as np
+import pytest
+
+from solver.config import ConfigError, resolve
+from solver.fhn import Cable, FHNParams
+from solver.run import prepare
+from solver.scenes.racetrack import build_model, build_structure
+
+N48 = {"scene": {"type": "racetrack"}, "grid": {"n": 48}}
+FIT64 = {"scene": {"type": "racetrack"}, "grid": {"n": 64, "height": 0.625}}
+
+
+def config(base=N48, **scene):
+    return resolve({**base, "scene": {**base["scene"], **scene}})
+
+
+def model_of(**scene):
+    return build_model(config(**scene))
+
+
+def force_of(model, name):
+    return next(f for f in model.forces if f.name == name)
+
+
+def force(f, X):
+    F = np.zeros_like(X)
+    f.add(X, 0.0, F)
+    return F
+
+
+# ---- all new keys at their defaults: bitwise the run of the code before them ------------------------------------
+
+# Computed once with the committed code before these keys existed (commit f494cb8, 2026-12-19), in a fresh
+# process, by exactly `short_default_run()` below: sha256 of the float64 bytes of the recorded U* series (31
+# samples, output.every 10), of the final marker positions model.X (578 × 2, C order) and of the final cable v.
+# Rerunning it in a second fresh process gave the same three hashes.
+REFERENCE = {"steps": 301, "dt": 0.00027925160569673273,
+             "u_star": "618d0d5b7441dc6c7dab8cc24b8f2e74b5ac430131f7144e88c06b55bb7e263d",
+             "X": "9c1682162a770cf54f21e33cfcf6659f3ffcf3845bfb798555eac02e7d4697aa",
+             "v": "884a5701c808efa2788ae3c209e237010decd494395853d363bb92eaafe24f3e"}
+
+
+def sha(a):
+    return hashlib.sha256(np.ascontiguousarray(a, np.float64).tobytes()).hexdigest()
+
+
+def short_default_run():
+    """The default racetrack at N = 64 in the fitted box, 301 steps (t_end 0.0838 rounds up to whole steps)."""
+    cfg = resolve({**FIT64, "time": {"t_end": 0.0838}})
+    scene, sim = prepare(cfg)
+    sim.run()
+    return {"steps": sim.model.steps, "dt": sim.dt, "u_star": sha(scene.recorders[0].data["u_star"]),
+            "X": sha(sim.model.X), "v": sha(scene.model.drivers[0].cable.v)}
+
+
+def test_defaults_leave_the_run_bitwise_unchanged():
+    assert short_default_run() == REFERENCE
+
+
+# ---- per-wall stretching stiffness ---------------------------------------------------------------------------
+
+def test_per_wall_stretching_factor_scales_each_walls_spring_force():
+    """On the same stretched configuration each wall's springs pull with the factor times the default force;
+    the beams are unchanged."""
+    base, _ = model_of()
+    m, _ = model_of(inner_stretching_factor=4.0, outer_stretching_factor=0.5)
+    X = base.X.copy()
+    c = X.mean(axis=0)
+    X = c + 1.02 * (X - c) + 1e-4 * np.sin(np.arange(X.size)).reshape(X.shape)     # stretched and bent
+    for wall, factor in (("inner", 4.0), ("outer", 0.5)):
+        f0, f1 = force(force_of(base, f"{wall}_springs"), X), force(force_of(m, f"{wall}_springs"), X)
+        assert np.abs(f0).max() > 0
+        np.testing.assert_allclose(f1, factor * f0, rtol=1e-12, atol=1e-12 * np.abs(f0).max())
+        np.testing.assert_array_equal(force(force_of(base, f"{wall}_beams"), X),
+                                      force(force_of(m, f"{wall}_beams"), X))
+
+
+# ---- springs along the rigid loop ----------------------------------------------------------------------------
+
+def test_rigid_loop_springs_pull_a_stretched_pair_by_the_walls_stiffness():
+    """Every link of each closed wall is in the flexible chain or the rigid loop, once; a rigid-loop pair
+    stretched by δ (one end moved along the link) pulls its other end with tension factor·S_wall·δ/ℓ₀ along
+    the link; the forces sum to zero."""
+    cfg = config(rigid_support=False, rigid_loop_springs=0.5, inner_stretching_factor=4.0)
+    m, parts = build_model(cfg)
+    S = cfg["scene"]["stretching_stiffness"] * cfg["scene"]["stiffness"]
+    for wall, S_wall in (("outer", S), ("inner", 4 * S)):
+        sp = force_of(m, f"{wall}_rigid_loop_springs")
+        loop = parts.idx[wall]
+        links = {frozenset(p) for p in zip(loop, np.roll(loop, -1))}
+        chain = parts.idx[wall + "_chain"]
+        flex = {frozenset(p) for p in zip(chain[:-1], chain[1:])}
+        rigid = [frozenset(p) for p in zip(sp.a, sp.b)]
+        assert len(rigid) == len(set(rigid)) and set(rigid) | flex == links and not set(rigid) & flex
+        s = len(sp.a) // 3                                     # a link on the half circle
+        i, j = sp.a[s], sp.b[s]
+        X = m.X.copy()
+        e = (X[j] - X[i]) / np.linalg.norm(X[j] - X[i])
+        delta = 1e-3 * parts.structure.ds
+        X[j] += delta * e
+        F = force(sp, X)
+        assert np.allclose(force(sp, m.X), 0.0, atol=1e-9)     # stress free as built
+        expected = 0.5 * S_wall * delta / sp.rest[s]
+        np.testing.assert_allclose(F[i], expected * e, rtol=1e-6)    # i feels only the stretched link
+        np.testing.assert_allclose(F.sum(axis=0), 0.0, atol=1e-9 * expected)
+        assert np.count_nonzero(np.abs(F).sum(axis=1) > 1e-9 * expected) == 3    # i, j and j's other neighbour
+    assert not any("rigid_loop" in f.name for f in model_of()[0].forces)
+
+
+def test_rigid_loop_springs_with_rigid_supports_are_refused():
+    with pytest.raises(ConfigError) as e:
+        config(rigid_loop_springs=1.0)
+    assert e.value.errors[0].startswith("scene.rigid_loop_springs and scene.rigid_support:")
+
+
+# ---- axial tethers -------------------------------------------------------------------------------------------
+
+def test_axial_tethers_pull_x_back_and_leave_y_free():
+    m, parts = model_of(axial_tether_stiffness=2e5)
+    t = force_of(m, "axial_tethers")
+    flex = np.concatenate([parts.flexible_outer, parts.flexible_inner])
+    assert sorted(t.idx) == sorted(flex)
+    X = m.X.copy()
+    X[flex] += [3e-4, -5e-4]
+    F = force(t, X)
+    np.testing.assert_allclose(F[flex, 0], -2e5 * parts.geo.ds_flex * 3e-4, rtol=1e-12)
+    assert np.all(F[flex, 1] == 0.0)
+    others = np.setdiff1d(np.arange(len(X)), flex)
+    assert np.all(F[others] == 0.0)
+    assert np.allclose(force(t, m.X), 0.0)
+
+
+def flexible_drift(**scene):
+    """Largest |Δx| and |Δy| of the flexible-wall points over a short run (N = 48, 0.06 beat, the pacemaker's
+    squeeze)."""
+    cfg = resolve({**N48, "time": {"t_end": 0.06}, "scene": {**N48["scene"], **scene}})
+    _, sim = prepare(cfg)
+    m = sim.model
+    st = m.structure
+    flex = np.concatenate([st.groups["flexible_outer"], st.groups["flexible_inner"]])
+    X0 = m.X[flex].copy()
+    sim.run()
+    d = np.abs(m.X[flex] - X0)
+    return d[:, 0].max(), d[:, 1].max()
+
+
+def test_axial_tethers_hold_the_flexible_walls_at_their_x():
+    """In a run the tethers (κ_x = the target stiffness) hold x to a small fraction of the untethered drift while
+    the walls still move in y."""
+    free_x, free_y = flexible_drift()
+    held_x, held_y = flexible_drift(axial_tether_stiffness=1e6)
+    assert held_x < 0.2 * free_x, (held_x, free_x)
+    assert held_y > 0.5 * free_y, (held_y, free_y)
+
+
+# ---- a flexible section over the whole straight --------------------------------------------------------------
+
+def test_flexible_section_spanning_the_straight_builds():
+    cfg = config(flexible_spans_straight=True)
+    sc = cfg["scene"]
+    assert sc["flexible_length"] == sc["straight_length"]            # derived and recorded
+    geo, st, idx = build_structure(cfg)
+    xl, xr = geo.c[0] - 0.5 * sc["straight_length"], geo.c[0] + 0.5 * sc["straight_length"]
+    assert geo.x_flex[0] == xl and geo.x_flex[-1] == xr
+    for wall in ("outer", "inner"):
+        P = st.X[idx[wall]]
+        gaps = np.linalg.norm(np.roll(P, -1, 0) - P, axis=1)
+        assert gaps.max() < 1.05 * st.ds and gaps.min() > 0.5 * st.ds, (wall, gaps.min(), gaps.max())
+        straight = np.isclose(P[:, 1], P[:, 1].min()) if wall == "outer" else np.isclose(P[:, 1], geo.c[1] - geo.R_i)
+        assert straight.sum() == len(geo.x_flex)                      # no rigid stub on the bottom straight
+        bc = idx[wall + "_beam_chain"]
+        assert np.hypot(*(st.X[bc[0]] - st.X[bc[1]])) < 1.05 * st.ds    # clamped to the bends' neighbours
+    assert np.isclose(geo.cap_x[0], xl) and np.isclose(geo.cap_x[1], xr)
+    assert len(geo.stations) == len(geo.x_flex) - 2
+
+
+def test_flexible_section_spanning_the_straight_runs_and_keeps_its_area():
+    """N = 64, fitted box, 0.2 beat (the pacemaker's squeeze): finite, the tube squeezed, the area kept to
+    the bound of the default scene's short run (2e-3; measured 2.7e-4)."""
+    cfg = resolve({**FIT64, "scene": {**FIT64["scene"], "flexible_spans_straight": True},
+                   "time": {"t_end": 0.2}})
+    scene, sim = prepare(cfg)
+    sim.run()
+    r = scene.recorders[0].data
+    assert np.all(np.isfinite(sim.model.X))
+    assert np.abs(r["area_change"]).max() < 2e-3
+    assert np.max(r["occlusion"]) > 0.1
+
+
+@pytest.mark.parametrize("other", ["flexible_length", "pericardium_caps"])
+def test_flexible_section_spanning_the_straight_refuses_the_keys_it_replaces(other):
+    with pytest.raises(ConfigError) as e:
+        config(flexible_spans_straight=True, **{other: 0.3})
+    assert e.value.errors[0].startswith(f"scene.{other} and scene.flexible_spans_straight:"), e.value.errors
+
+
+# ---- where the pericardium's caps sit ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("caps", [0.0, 0.5, 1.0])
+def test_pericardium_caps_sit_at_the_fraction_of_the_stub(caps):
+    cfg = config(pericardium_caps=caps)
+    sc = cfg["scene"]
+    geo, st, idx = build_structure(cfg)
+    flex_end, bend = geo.c[0] + 0.5 * sc["flexible_length"], geo.c[0] + 0.5 * sc["straight_length"]
+    assert np.isclose(geo.cap_x[1], flex_end + caps * (bend - flex_end), atol=1e-12)
+    assert np.isclose(geo.c[0] - geo.cap_x[0], geo.cap_x[1] - geo.c[0], atol=1e-12)
+    P = st.X[st.groups["pericardium"]]
+    on_cap = np.isclose(P[:, 0], geo.cap_x[1])
+    assert on_cap.sum() >= 2 * max(1, int(sc["pericardium_offset"] / st.ds) - 1)
+
+
+# ---- FHN ends held at v = 0 ----------------------------------------------------------------------------------
+
+def test_dirichlet_ends_decay_the_sine_mode_at_its_discrete_rate():
+    """Diffusion alone (v_a = 0, ε = 0, a tiny amplitude: the reaction v²(1 − v) is 1e-6 of it): with v = 0 at
+    both ends sin(πs/L) is an eigenvector of the cell-centred Laplacian (ghost −v), so one implicit step
+    multiplies it by 1/(1 + 4r sin²(πdx/2L)); with no flux it is not an eigenvector and its ends grow."""
+    L, n, dt, D = 100.0, 200, 0.5, 2.0
+    amp = 1e-6
+    for ends in ("dirichlet", "no_flux"):
+        c = Cable(FHNParams(D, v_a=0.0, epsilon=0.0, stimulus=0.0), L, n, (0.4, 0.6), dt, ends=ends)
+        v0 = amp * np.sin(np.pi * c.s / L)
+        c.v[...] = v0
+        c.step()
+        ratio = c.v / v0
+        expect = 1.0 / (1.0 + 4.0 * c.r * math.sin(math.pi * c.dx / (2 * L)) ** 2)
+        if ends == "dirichlet":
+            np.testing.assert_allclose(ratio, expect, rtol=1e-5)
+        else:
+            assert ratio[0] > 1.05 * expect and ratio[-1] > 1.05 * expect
+
+
+def end_peak(ends):
+    """max v in the cable's last cell while a pulse from the pacemaker runs into the far end (D = 100)."""
+    f = config(fhn={"ends": ends})["scene"]["fhn"]
+    from solver.scenes.fhn_cable import make_cable
+    c = make_cable(100.0, f, 0.05)
+    if ends != "no_flux":
+        c.set_ends(ends)
+    peak = 0.0
+    while c.t < 250.0:
+        c.step()
+        peak = max(peak, c.v[-1])
+    return peak, c
+
+
+def test_dirichlet_end_pins_v():
+    """The pulse reaches the far end in both cases; with no flux it arrives at full height, held at v = 0 the
+    last cell (half a cell from the held face) stays low."""
+    free, _ = end_peak("no_flux")
+    pinned, c = end_peak("dirichlet")
+    assert free > 0.8
+    assert pinned < 0.3 * free, (pinned, free)
+
+
+def test_racetrack_cable_takes_the_ends_key():
+    m, parts = model_of(fhn={"ends": "dirichlet"})
+    c = parts.cable
+    assert c.ends == "dirichlet"
+    assert c._inv[0] == pytest.approx(1.0 / (1.0 + 3.0 * c.r))          # the held-end diagonal
+    m0, p0 = model_of()
+    assert p0.cable.ends == "no_flux" and p0.cable._inv[0] == pytest.approx(1.0 / (1.0 + p0.cable.r))
+
+
+# ---- bad values: exit 2 naming the key -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("override,key", [
+    ({"outer_stretching_factor": 0.0}, "scene.outer_stretching_factor"),
+    ({"inner_stretching_factor": 2e3}, "scene.inner_stretching_factor"),
+    ({"rigid_loop_springs": -1.0}, "scene.rigid_loop_springs"),
+    ({"rigid_loop_springs": 1.0}, "scene.rigid_loop_springs and scene.rigid_support"),
+    ({"axial_tether_stiffness": -5.0}, "scene.axial_tether_stiffness"),
+    ({"flexible_spans_straight": "yes"}, "scene.flexible_spans_straight"),
+    ({"flexible_spans_straight": True, "flexible_length": 0.3}, "scene.flexible_length and "
+                                                               "scene.flexible_spans_straight"),
+    ({"pericardium_caps": 1.5}, "scene.pericardium_caps"),
+    ({"fhn": {"ends": "periodic"}}, "scene.fhn.ends"),
+])
+def test_bad_values_exit_2_naming_the_key(run_cli, override, key):
+    p, out = run_cli({**N48, "scene": {**N48["scene"], **override}, "time": {"t_end": 0.01}})
+    assert p.returncode == 2, p.stderr
+    assert key + ":" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert not out.exists()
