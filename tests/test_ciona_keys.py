@@ -179,6 +179,10 @@ def test_flexible_section_spanning_the_straight_builds():
         assert np.hypot(*(st.X[bc[0]] - st.X[bc[1]])) < 1.05 * st.ds    # clamped to the bends' neighbours
     assert np.isclose(geo.cap_x[0], xl) and np.isclose(geo.cap_x[1], xr)
     assert len(geo.stations) == len(geo.x_flex) - 2
+    m, _ = build_model(cfg)           # clamped to the bends: stress free as built (their rest shape is the initial)
+    for wall in ("outer", "inner"):
+        beams = force_of(m, f"{wall}_beams")
+        assert np.abs(force(beams, m.X)).max() < 1e-9 * beams.stiffness.max() * st.ds ** 2
 
 
 def test_flexible_section_spanning_the_straight_runs_and_keeps_its_area():

@@ -60,8 +60,8 @@ SCHEMA = {
                                "stretching stiffness, rest length the initial spacing; 0: none; needs "
                                "rigid_support: false (supports take their load); the C code: 1", lo=0, hi=1e3),
     "axial_tether_stiffness": Spec("number", 0.0, "κ_x of tethers holding each flexible-wall point at its initial x "
-                                   "(along the tube; y free), node stiffness κ_x·ds; 0: none; the C code keeps "
-                                   "these targets (= its target stiffness)", lo=0, units="M L-1 T-2"),
+                                   "(along the tube; y free), node stiffness κ_x times the flexible spacing; 0: "
+                                   "none; the C code keeps these targets (= its target stiffness)", lo=0, units="M L-1 T-2"),
     "muscle": {
         "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
                     lo=0, lo_open=True, units="M L-1 T-2"),
