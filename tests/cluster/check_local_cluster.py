@@ -86,6 +86,8 @@ def fault_config(smoke, t_end):
          "set": {"time.t_end": float(t_end), "time.checkpoint_every": 3.0, "output.every": 50,
                  "scene.beats.min": 1000}}]      # no periodic-state stop before t_end
     cfg["convergence"] = {**smoke["convergence"], "threads": 2, "threads_from_n": 64}
+    # the tier refuses a cap on its finer rungs that would cut a point's beat rule short: as long as the long point
+    cfg["resolved"] = {**smoke.get("resolved", {}), "finer_t_end": float(t_end)}
     return cfg
 
 

@@ -230,7 +230,9 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
         cfg_rep = json.loads(ds.attrs["config"])                                         # 2nd realisation
         assert grid_cells(ds) == (144, 144) and cfg_rep["scene"]["perturbation"]["amplitude"] > 0
     fine, coarse = t.set_index("D").loc[100.0], t[(t.D == 0.1) & (t.variant == "base")].iloc[0]
-    assert fine.reproducible in (0, 1) and np.isfinite(fine.replicate_mean_u_star) and coarse.reproducible == -1
+    assert np.isfinite(fine.replicate_mean_u_star) and coarse.reproducible == -1
+    # two realisations are compared within their statistical errors; unknown ones (0.1-beat runs): -1, never "yes"
+    assert fine.reproducible in ((0, 1) if np.isfinite(fine.stat_error_u_star) else (-1,))
     assert fine.spread_u_star == pytest.approx(abs(fine.finest_mean_u_star - fine.replicate_mean_u_star))
     assert (res / "resolved" / "square" / "D~100.0_Wo~10.0_n~64.nc").exists()
     section = (res / "resolved.md").read_text()

@@ -6,6 +6,7 @@ import sys
 import pandas as pd
 from snakemake.utils import Paramspace
 
+from analysis import tier
 from analysis.cost import estimate_seconds, memory_mb, request_minutes
 from analysis.grid import fmt, run_config, sweep_table, variant_table
 from analysis.stability import rubber_band
@@ -86,3 +87,18 @@ def conv_config(wc):
                                                  **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
 
 
+# The resolved tier's run configs (resolved.smk): analysis/tier.py builds them.
+def tier_point(wc):
+    return (wc.variant, float(wc.D), float(wc.Wo), float(wc.stiffness))
+
+
+def tier_run_config(wc):
+    return tier.config(config, tier_point(wc), int(wc.n))
+
+
+def tier_replicate_config(wc):
+    return tier.config(config, tier_point(wc), int(wc.n), replicate=True)
+
+
+def tier_square_config(wc):
+    return tier.square_config(config, float(wc.D), float(wc.Wo))

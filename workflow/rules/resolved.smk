@@ -13,22 +13,6 @@ RES_SQUARE = {tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_
 RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
 
 
-def tier_point(wc):
-    return (wc.variant, float(wc.D), float(wc.Wo), float(wc.stiffness))
-
-
-def tier_run_config(wc):
-    return tier.config(config, tier_point(wc), int(wc.n))
-
-
-def tier_replicate_config(wc):
-    return tier.config(config, tier_point(wc), int(wc.n), replicate=True)
-
-
-def tier_square_config(wc):
-    return tier.square_config(config, float(wc.D), float(wc.Wo))
-
-
 rule resolved:
     input:
         RES_OUT,
