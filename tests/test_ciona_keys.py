@@ -1,9 +1,9 @@
 """The keys that let the racetrack express the Ciona model of Waldrop & Miller's C program (issue 27, item 1):
 per-wall stretching stiffness, springs along the rigid loop, axial tethers, a flexible section spanning the whole
 straight, where the pericardium's caps sit, FHN ends held at v = 0. Each: its physics, its refusal (exit 2
-naming the key), and all of them at their defaults leave a run bitwise unchanged."""
-import hashlib
+naming the key), and all of them at their defaults leave a run unchanged (to round-off against a stored reference)."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,31 +37,48 @@ def force(f, X):
 
 # ---- all new keys at their defaults: bitwise the run of the code before them ------------------------------------
 
-# Computed once with the committed code before these keys existed (commit f494cb8, 2026-12-19), in a fresh
-# process, by exactly `short_default_run()` below: sha256 of the float64 bytes of the recorded U* series (31
-# samples, output.every 10), of the final marker positions model.X (578 × 2, C order) and of the final cable v.
-# Rerunning it in a second fresh process gave the same three hashes.
-REFERENCE = {"steps": 301, "dt": 0.00027925160569673273,
-             "u_star": "618d0d5b7441dc6c7dab8cc24b8f2e74b5ac430131f7144e88c06b55bb7e263d",
-             "X": "9c1682162a770cf54f21e33cfcf6659f3ffcf3845bfb798555eac02e7d4697aa",
-             "v": "884a5701c808efa2788ae3c209e237010decd494395853d363bb92eaafe24f3e"}
+# Computed with the committed code before these keys existed (commit f494cb8), in a fresh process, by exactly
+# `short_default_run()` below: the recorded U* series (31 samples, output.every 10), the final marker positions
+# model.X (578 × 2) and the final cable v. The current code reproduces them bitwise on one machine; across
+# machines FFTW's round-off differs (the stored sha256 hashes of an earlier environment failed on a fresh one
+# although the f494cb8 code and this code agree bitwise there), so the comparison allows round-off: the FFTW
+# MEASURE planner against ESTIMATE moves U* by 2.4e-12 (7e-13 of its peak) and X by 1.7e-15 in these 301 steps.
+# The tolerances are ~1000× that; a change of one key by 1e-4 (inner_stretching_factor 1.0001) moves U* by
+# 8.6e-5 and X by 9.2e-7, and the test below checks that the comparison rejects it.
+REFERENCE = Path(__file__).parent / "data" / "racetrack_n64_301_steps_f494cb8.npz"
+U_STAR_RTOL = 1e-9          # of the series' peak |U*|
+X_ATOL = 1e-12              # box lengths
 
 
-def sha(a):
-    return hashlib.sha256(np.ascontiguousarray(a, np.float64).tobytes()).hexdigest()
-
-
-def short_default_run():
+def short_default_run(**scene):
     """The default racetrack at N = 64 in the fitted box, 301 steps (t_end 0.0838 rounds up to whole steps)."""
-    cfg = resolve({**FIT64, "time": {"t_end": 0.0838}})
-    scene, sim = prepare(cfg)
+    cfg = resolve({**FIT64, "scene": {**FIT64["scene"], **scene}, "time": {"t_end": 0.0838}})
+    scene_, sim = prepare(cfg)
     sim.run()
-    return {"steps": sim.model.steps, "dt": sim.dt, "u_star": sha(scene.recorders[0].data["u_star"]),
-            "X": sha(sim.model.X), "v": sha(scene.model.drivers[0].cable.v)}
+    return {"steps": sim.model.steps, "dt": sim.dt,
+            "u_star": np.asarray(scene_.recorders[0].data["u_star"], np.float64),
+            "X": np.array(sim.model.X, np.float64), "v": np.array(scene_.model.drivers[0].cable.v, np.float64)}
 
 
-def test_defaults_leave_the_run_bitwise_unchanged():
-    assert short_default_run() == REFERENCE
+def differences(run):
+    """The run's departures from the reference, as {what: (measured, allowed)}."""
+    ref = np.load(REFERENCE)
+    peak = np.abs(ref["u_star"]).max()
+    return {"steps": (abs(run["steps"] - int(ref["steps"])), 0),
+            "dt": (abs(run["dt"] - float(ref["dt"])), 0.0),
+            "u_star": (np.abs(run["u_star"] - ref["u_star"]).max(), U_STAR_RTOL * peak),
+            "X": (np.abs(run["X"] - ref["X"]).max(), X_ATOL),
+            "v": (np.abs(run["v"] - ref["v"]).max(), 1e-14)}
+
+
+def test_defaults_leave_the_run_unchanged_to_round_off():
+    bad = {k: d for k, d in differences(short_default_run()).items() if d[0] > d[1]}
+    assert not bad, bad
+
+
+def test_the_reference_comparison_rejects_a_1e4_change_of_one_key():
+    d = differences(short_default_run(inner_stretching_factor=1.0001))
+    assert d["u_star"][0] > 100 * d["u_star"][1] and d["X"][0] > 100 * d["X"][1], d
 
 
 # ---- per-wall stretching stiffness ---------------------------------------------------------------------------
