@@ -1,0 +1,131 @@
+"""The measures of analysis/ciona_compare.py (issue 27), each one function applied identically to the C
+program's and heartpump's frames (analysis/ciona_read.Frames: tube frame a along, c across; vectorised over
+frames and points, no loop over grid points).
+
+* U*(t): the along-tube velocity interpolated bilinearly (periodic nodes i·h) on `SECTION_POINTS` midpoints of a
+  cross-section of the rigid top straight at its middle, from the inner to the outer wall, averaged, signed
+  positive in the wave's direction (−a on the top straight) and divided by d·f (heartpump's U* = U/(d f));
+* occlusion: 1 − min gap / d over the flexible straight's facing points (gap = |outer − inner|);
+* the contraction front: per station the first time (beat 1) its gap drops below GAP_FRONT·d; reach = the
+  farthest station (fraction of the straight) it reaches, speed = least-squares slope of station against time;
+* tube area: the polygon between the flexible straight's outer and inner points, (max − min)/mean and max/min."""
+import numpy as np
+
+SECTION_POINTS = 64
+GAP_FRONT = 0.9
+FHN_FRONT = 0.5          # heartpump's potential: a station is excited once v >= this
+
+
+def bilinear(field, h, pa, pc):
+    """field (K, n_a, n_c) on periodic nodes (i·h, j·h), sampled at the points (pa, pc): (K, len(pa))."""
+    na, nc = field.shape[1:]
+    x, y = np.asarray(pa) / h, np.asarray(pc) / h
+    i0, j0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = x - i0, y - j0
+    i1, j1 = (i0 + 1) % na, (j0 + 1) % nc
+    i0, j0 = i0 % na, j0 % nc
+    return ((1 - fx) * (1 - fy) * field[:, i0, j0] + fx * (1 - fy) * field[:, i1, j0]
+            + (1 - fx) * fy * field[:, i0, j1] + fx * fy * field[:, i1, j1])
+
+
+def top_section(outer, inner):
+    """(a_mid, c_inner, c_outer) of the cross-section of the top straight at its middle, from one frame's wall
+    points (P, 2): a_mid halfway along the outer wall's extent, each wall's c that of its top-side point
+    nearest a_mid."""
+    a_mid = 0.5 * (outer[:, 0].min() + outer[:, 0].max())
+    c_mid = 0.5 * (outer[:, 1].min() + outer[:, 1].max())
+
+    def wall_c(P):
+        top = P[P[:, 1] > c_mid]
+        return float(top[np.argmin(np.abs(top[:, 0] - a_mid)), 1])
+    return float(a_mid), wall_c(inner), wall_c(outer)
+
+
+def section_ustar(field, h, section, d, f, points=SECTION_POINTS):
+    """U*(frame) through `section` = (a, c_inner, c_outer): mean along-tube velocity over `points` midpoints
+    of the section, positive in the wave's direction on the top straight (−a), over d·f."""
+    a, c0, c1 = section
+    pc = c0 + (np.arange(points) + 0.5) / points * (c1 - c0)
+    u = bilinear(field, h, np.full(points, a), pc)
+    return -u.mean(axis=1) / (d * f)
+
+
+def gaps(flex_outer, flex_inner):
+    """(K, S) distance between facing flexible-wall points."""
+    return np.linalg.norm(flex_outer - flex_inner, axis=-1)
+
+
+def occlusion(flex_outer, flex_inner, d):
+    """(K,) 1 − min gap / d per frame."""
+    return 1 - gaps(flex_outer, flex_inner).min(axis=1) / d
+
+
+def tube_area(flex_outer, flex_inner):
+    """(K,) area of the polygon outer points (in order), then inner points reversed (shoelace)."""
+    P = np.concatenate([flex_outer, flex_inner[:, ::-1]], axis=1)
+    x, y = P[..., 0], P[..., 1]
+    return 0.5 * np.abs((x * np.roll(y, -1, axis=1) - y * np.roll(x, -1, axis=1)).sum(axis=1))
+
+
+def front(t, s, crossed):
+    """Front of a threshold crossing: t (K,) times in beats, s (S,) station fractions, crossed (K, S) bool.
+    Returns {'reach': farthest s crossed, 'speed': ds/dt least squares (straights per beat; nan with fewer
+    than 3 distinct crossing times), 'stations': how many crossed}."""
+    hit = crossed.any(axis=0)
+    if not hit.any():
+        return {"reach": 0.0, "speed": float("nan"), "stations": 0}
+    first = t[np.argmax(crossed, axis=0)][hit]
+    sh = s[hit]
+    speed = float(np.polyfit(first, sh, 1)[0]) if len(np.unique(first)) >= 3 else float("nan")
+    return {"reach": float(sh.max()), "speed": speed, "stations": int(hit.sum())}
+
+
+def station_fraction(flex_outer0, straight):
+    """(S,) each flexible station's along position as a fraction of the straight from its start."""
+    a0, length = straight
+    return (flex_outer0[:, 0] - a0) / length
+
+
+def beat_means(tb, x, beats, reduce=np.mean):
+    """reduce (mean) of x over the frames of each whole beat b (tb in [b, b + 1) beats), b = 0 … beats − 1;
+    nan for a beat without frames."""
+    x = np.asarray(x)
+    return [float(reduce(x[(tb >= b) & (tb < b + 1)])) if np.any((tb >= b) & (tb < b + 1)) else float("nan")
+            for b in range(int(beats))]
+
+
+def measures(fr, beats=2, section=None):
+    """Every scalar and series of one code's Frames (dict; series as lists). `section`: a given cross-section
+    (default: the code's own top straight from its first frame)."""
+    sec = section or top_section(fr.outer[0], fr.inner[0])
+    tb = fr.t * fr.f
+    u = section_ustar(fr.along, fr.h, sec, fr.d, fr.f)
+    occ = occlusion(fr.flex_outer, fr.flex_inner, fr.d)
+    s = station_fraction(fr.flex_outer[0], fr.straight)
+    beat1 = tb < 1
+    fr_gap = front(tb[beat1], s, (gaps(fr.flex_outer, fr.flex_inner) < GAP_FRONT * fr.d)[beat1])
+    area = tube_area(fr.flex_outer, fr.flex_inner)
+    out = {"code": fr.code, "t_beats": tb.tolist(), "u_star": u.tolist(), "occlusion": occ.tolist(),
+           "area": area.tolist(), "section": list(sec), "section_width_over_d": (sec[2] - sec[1]) / fr.d,
+           "mean_u_star_beat": beat_means(tb, u, beats), "peak_occlusion": float(occ.max()),
+           "peak_occlusion_beat": beat_means(tb, occ, beats, np.max),
+           "front_gap_reach": fr_gap["reach"], "front_gap_speed": fr_gap["speed"],
+           "front_gap_speed_m_s": fr_gap["speed"] * fr.straight[1] * fr.f,
+           "area_initial": float(area[0]), "area_range_over_mean": float(np.ptp(area) / area.mean()),
+           "area_max_over_min": float(area.max() / area.min()), "notes": list(fr.notes), **timing(fr)}
+    if getattr(fr, "fhn", None) is not None:
+        ct, st, v = fr.fhn
+        w = ct * fr.f < 1
+        fh = front(ct[w] * fr.f, st, v[w] >= FHN_FRONT)
+        out.update(front_fhn_reach=fh["reach"], front_fhn_speed=fh["speed"])
+    if getattr(fr, "own_u_star", None) is not None:
+        ot, ou = fr.own_u_star
+        out["own_u_star_beat"] = beat_means(ot * fr.f, ou, beats)
+    return out
+
+
+def timing(fr):
+    """ms per step and wall s per beat (None when not measured)."""
+    ms = fr.timing.get("ms_per_step")
+    per_beat = None if ms is None else ms * 1e-3 / (fr.dt * fr.f)
+    return {"ms_per_step": ms, "s_per_beat": per_beat, "timing_source": fr.timing.get("source", "")}
