@@ -88,11 +88,11 @@ def elapsed_seconds(path):
     """Elapsed wall clock seconds of a `/usr/bin/time -v` log, or None (no file, no such line)."""
     if not os.path.isfile(path):
         return None
-    m = re.search(r"Elapsed \(wall clock\) time[^:]*:\s*(?:(\d+):)?(\d+):([\d.]+)", open(path).read())
+    m = re.search(r"Elapsed \(wall clock\) time[^\n]*?:\s+((?:\d+:)?\d+:[\d.]+)\s*$", open(path).read(), re.M)
     if not m:
         return None
-    hours, mins, secs = m.groups()
-    return 3600 * float(hours or 0) + 60 * float(mins) + float(secs)
+    parts = [float(x) for x in m.group(1).split(":")]
+    return sum(x * 60 ** k for k, x in enumerate(reversed(parts)))
 
 
 def read_c(c_dir, n, beats=2.0):

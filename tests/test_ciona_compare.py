@@ -1,0 +1,182 @@
+"""analysis/ciona_compare (issue 27): the C-format parser on a synthetic run directory, the section U* on analytic
+fields, occlusion, area and front on synthetic markers with known answers, and the refusals (exit 2)."""
+import json
+
+import numpy as np
+import pytest
+
+from analysis import ciona_model as cm
+from analysis.ciona_compare import main
+from analysis.ciona_measures import (bilinear, front, occlusion, section_ustar, top_section, tube_area)
+from analysis.ciona_read import BadInput, elapsed_seconds, read_c
+
+N = 64
+LAY = cm.Layout(N)
+
+
+def c_walls(lay, squeeze=0.0):
+    """The C's initial racetrack (d1, d2, d12, d22) by its construction, the bottom straight's free points
+    (2 … Nact − 2) squeezed: outer up and inner down by squeeze·d/2 each."""
+    c, ds, R2, d = lay.corner, lay.ds, cm.R_OUTER, cm.DIAMETER
+    R1 = R2 - d
+    i = np.arange(lay.nact)
+    th1 = np.arange(lay.nside) * np.pi / lay.nside - np.pi / 2
+    th2 = np.pi / 2 + np.arange(lay.nside) * np.pi / lay.nside
+    cy1, cy2 = c + lay.nact * ds, c
+    d1 = np.concatenate([np.full(lay.nact, c), c + R2 + R2 * np.sin(th1), np.full(lay.nact, c + 2 * R2),
+                         c + R2 + R2 * np.sin(th2)])
+    d2 = np.concatenate([c + i * ds, cy1 + R2 * np.cos(th1), c + (lay.nact - i) * ds, cy2 + R2 * np.cos(th2)])
+    d12 = np.concatenate([np.full(lay.nact, c + d), c + R2 + R1 * np.sin(th1), np.full(lay.nact, c + 2 * R1 + d),
+                          c + R2 + R1 * np.sin(th2)])
+    d22 = np.concatenate([c + i * ds, cy1 + R1 * np.cos(th1), c + (lay.nact - i) * ds, cy2 + R1 * np.cos(th2)])
+    free = np.arange(2, lay.nact - 1)
+    d1[free] += 0.5 * squeeze * d
+    d12[free] -= 0.5 * squeeze * d
+    return np.stack([d1, d2, d12, d22], 1)
+
+
+def write_c_dir(path, frames, n=N, lay=LAY, u_top=1e-3, squeeze=(0.0, 0.5), time_log=None):
+    """A C-format run directory: per frame a blank line, then rows i of n values v[i*n + j] ('%g\\t'); the
+    along-tube velocity v = -u_top (the wave's direction on the top straight) everywhere."""
+    path.mkdir()
+    dt_frame = 1 / cm.FREQUENCY / 50
+    with open(path / "velv_valveless_test", "w") as fv, open(path / "velu_valveless_test", "w") as fu, \
+            open(path / "markers_valveless_test", "w") as fm:
+        for k in range(frames):
+            t = k * dt_frame + lay.dt
+            for fh, val in ((fv, -u_top), (fu, 0.0)):
+                fh.write("\n" + "".join("\t".join(f"{val:g}" for _ in range(n)) + "\t\n" for _ in range(n)))
+            walls = c_walls(lay, squeeze[k % len(squeeze)])
+            fm.write("\n" + "".join(f"{a:g}\t{b:g}\t{c:g}\t{d:g}\t{t:g}\n" for a, b, c, d in walls))
+    if time_log:
+        (path / "time.log").write_text(time_log)
+    return path
+
+
+def test_parser_reads_a_c_directory(tmp_path):
+    d = write_c_dir(tmp_path / "c", 4, time_log="\tElapsed (wall clock) time (h:mm:ss or m:ss): 1:02:03.5\n")
+    fr = read_c(str(d), N, beats=2)
+    assert fr.along.shape == (4, N, N) and np.allclose(fr.along, -1e-3)
+    assert fr.outer.shape == (4, LAY.wi, 2) and fr.flex_outer.shape == (4, LAY.nact - 3, 2)
+    assert np.allclose(np.diff(fr.t), 1 / cm.FREQUENCY / 50, rtol=1e-5)
+    # the tube frame: a = the C's second coordinate (along the straight), c = its first
+    assert np.allclose(fr.flex_outer[0, :, 1], LAY.corner, rtol=1e-5)
+    assert np.allclose(np.diff(fr.flex_outer[0, :, 0]), LAY.ds, rtol=1e-3)
+    assert fr.timing["wall_s"] == pytest.approx(3723.5)
+    assert fr.timing["ms_per_step"] == pytest.approx(3723.5e3 / (2 * cm.STEPS_PER_BEAT))
+    assert any("incomplete" in n for n in fr.notes)              # 4 frames of the 100 of 2 beats
+
+
+def test_parser_drops_a_partial_last_frame(tmp_path):
+    d = write_c_dir(tmp_path / "c", 3)
+    text = (d / "velv_valveless_test").read_text()
+    (d / "velv_valveless_test").write_text(text[: len(text) - 50 * N])          # cut in the third frame
+    assert read_c(str(d), N).along.shape[0] == 2
+
+
+def test_uniform_flow_gives_exactly_u():
+    lay = LAY
+    walls = c_walls(lay)
+    sec = top_section(walls[:, [1, 0]], walls[:, [3, 2]])
+    assert sec[1] == pytest.approx(lay.corner + 2 * cm.R_OUTER - cm.DIAMETER)
+    assert sec[2] == pytest.approx(lay.corner + 2 * cm.R_OUTER)
+    field = np.full((1, N, N), -2e-3)
+    assert section_ustar(field, lay.h, sec, cm.DIAMETER, cm.FREQUENCY)[0] == pytest.approx(
+        2e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-12)
+
+
+def test_poiseuille_profile_gives_two_thirds_of_the_peak():
+    n, L, d, f = 512, 0.015, cm.DIAMETER, cm.FREQUENCY
+    h = L / n
+    c0, c1 = 0.0085 - d, 0.0085
+    c = np.arange(n) * h
+    prof = np.clip(4 * (c - c0) * (c1 - c) / d**2, 0, None)
+    field = np.broadcast_to(-0.01 * prof[None, None, :], (1, n, n))
+    u = section_ustar(field, h, (0.007, c0, c1), d, f)[0] * d * f
+    assert u == pytest.approx(0.01 * 2 / 3, rel=2e-3)
+    assert u != pytest.approx(0.01, rel=0.1)                            # the peak is not the mean
+
+
+def test_bilinear_is_exact_on_a_linear_field_and_periodic():
+    h, n = 0.1, 16
+    a = np.arange(n) * h
+    field = (2 * a[:, None] + 3 * a[None, :])[None]
+    pa, pc = np.array([0.25, 0.73]), np.array([0.41, 1.02])
+    assert np.allclose(bilinear(field, h, pa, pc)[0], 2 * pa + 3 * pc)
+    assert np.allclose(bilinear(field, h, pa + n * h, pc - n * h), bilinear(field, h, pa, pc))
+
+
+def test_occlusion_and_area_of_a_uniform_squeeze():
+    d, m = 1.0, 11
+    a = np.linspace(0, 4, m)
+    outer = np.stack([a, np.zeros(m)], 1)[None]
+    inner = np.stack([a, np.full(m, d)], 1)[None]
+    sq_outer, sq_inner = outer.copy(), inner.copy()
+    sq_outer[0, :, 1] += 0.2
+    sq_inner[0, :, 1] -= 0.2
+    assert occlusion(np.concatenate([outer, sq_outer]), np.concatenate([inner, sq_inner]), d) == pytest.approx([0, 0.4])
+    assert tube_area(np.concatenate([outer, sq_outer]), np.concatenate([inner, sq_inner])) == pytest.approx([4.0, 2.4])
+
+
+def test_front_speed_and_reach():
+    t = np.arange(20) / 20.0
+    s = np.linspace(0, 1, 11)
+    crossed = s[None, :] <= 0.1 + 2.0 * t[:, None]                # a front at 2 straights per beat from 0.1
+    crossed[:, s > 0.75] = False                                   # dies at 0.7
+    fr = front(t, s, crossed)
+    assert fr["speed"] == pytest.approx(2.0, rel=0.1) and fr["reach"] == pytest.approx(0.7)
+    assert front(t, s, np.zeros_like(crossed))["reach"] == 0.0
+
+
+def test_cli_writes_table_json_and_overlay(tmp_path):
+    d = write_c_dir(tmp_path / "c", 6)
+    out = tmp_path / "out"
+    assert main(["--c-dir", str(d), "--n", str(N), "--out", str(out)]) == 0
+    m = json.loads((out / f"ciona_compare_n{N}.json").read_text())["C"]
+    assert m["u_star"][0] == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-5)
+    assert m["peak_occlusion"] == pytest.approx(0.5, abs=1e-4)
+    md = (out / f"ciona_compare_n{N}.md").read_text()
+    assert "| peak occlusion 1 − min gap/d (whole run) | 0.500 |" in md
+    assert (out / f"ciona_overlay_n{N}.png").stat().st_size > 1000
+    assert main(["combine", str(out / f"ciona_compare_n{N}.json")]) == 0
+
+
+@pytest.mark.parametrize("case,needle", [("missing", "velv_valveless_test: missing"),
+                                         ("wrong_n", "a grid of N = 64, but --n is 128"),
+                                         ("no_markers", "markers_valveless_test: missing"),
+                                         ("not_numbers", "not a file of numbers")])
+def test_bad_input_exits_2_naming_it(tmp_path, capsys, case, needle):
+    d = tmp_path / "c"
+    n = N
+    if case == "missing":
+        d.mkdir()
+    else:
+        write_c_dir(d, 2)
+    if case == "wrong_n":
+        n = 128
+    if case == "no_markers":
+        (d / "markers_valveless_test").unlink()
+    if case == "not_numbers":
+        text = (d / "markers_valveless_test").read_text()
+        (d / "markers_valveless_test").write_text(text.replace("\t", "\tx", 1))
+    assert main(["--c-dir", str(d), "--n", str(n), "--out", str(tmp_path / "o")]) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_wall_count_of_another_grid_refused(tmp_path):
+    d = write_c_dir(tmp_path / "c", 2, lay=cm.Layout(72))       # N = 64 rows but N = 72 walls
+    with pytest.raises(BadInput, match="WI = 262"):
+        read_c(str(d), N)
+
+
+def test_missing_heartpump_run_exits_2(tmp_path, capsys):
+    assert main(["--heartpump-run", str(tmp_path / "none.nc"), "--n", "128", "--out", str(tmp_path)]) == 2
+    assert "none.nc: missing" in capsys.readouterr().err
+
+
+def test_elapsed_seconds_of_time_logs(tmp_path):
+    p = tmp_path / "t.log"
+    p.write_text("Elapsed (wall clock) time (h:mm:ss or m:ss): 4:05.25\n")
+    assert elapsed_seconds(str(p)) == pytest.approx(245.25)
+    p.write_text("Command being timed\n")
+    assert elapsed_seconds(str(p)) is None
