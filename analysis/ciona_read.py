@@ -165,7 +165,7 @@ def read_heartpump(path):
         timing = {"wall_s": float(attrs["wall_time_s"]), "steps": int(attrs["steps"]),
                   "ms_per_step": 1e3 * float(attrs["seconds_per_step"]),
                   "source": "run attribute seconds_per_step (first step, numba compilation, excluded)"}
-        own = (ds.time.values, ds.u_star.values)
+        own = (ds.time.values, ds.u_star.values) if "u_star" in ds.variables else None
         fr = Frames("heartpump", tm, along, h, pick("rigid_outer", "flexible_outer"),
                     pick("rigid_inner", "flexible_inner"), pick("flexible_outer"), pick("flexible_inner"),
                     (a0, sc["straight_length"]), sc["diameter"], sc["frequency"], float(attrs["dt"]), timing)

@@ -180,3 +180,49 @@ def test_elapsed_seconds_of_time_logs(tmp_path):
     assert elapsed_seconds(str(p)) == pytest.approx(245.25)
     p.write_text("Command being timed\n")
     assert elapsed_seconds(str(p)) is None
+
+
+def hp_run(path, u_top=1e-3, frames=3):
+    """A synthetic heartpump run file of the mirror's geometry (N = 64: walls from racetrack_geometry, the
+    along-tube velocity −u_top everywhere, frames at the C's frame interval)."""
+    import xarray as xr
+    from solver.scenes.racetrack_geometry import Geometry
+    sc = cm.mirror_scene(N)
+    L, h = cm.BOX, cm.BOX / N
+    geo = Geometry(L, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["straight_length"],
+                   sc["pericardium_offset"], 0.5 * h, full=True)
+    P = np.concatenate([geo.outer[~geo.outer_flex], geo.outer[geo.outer_flex], geo.inner[~geo.inner_flex],
+                        geo.inner[geo.inner_flex]])
+    group = (["rigid_outer"] * int((~geo.outer_flex).sum()) + ["flexible_outer"] * int(geo.outer_flex.sum())
+             + ["rigid_inner"] * int((~geo.inner_flex).sum()) + ["flexible_inner"] * int(geo.inner_flex.sum()))
+    t = np.arange(frames) / (50 * cm.FREQUENCY)
+    cfg = {"grid": {"n": N, "length": L, "layout": "collocated"}, "scene": {**sc, "type": "racetrack"}}
+    ds = xr.Dataset({"velocity_x": (("field_time", "y", "x"), np.full((frames, N, N), -u_top)),
+                     "X": (("marker_time", "point"), np.repeat(P[None, :, 0], frames, 0)),
+                     "Y": (("marker_time", "point"), np.repeat(P[None, :, 1], frames, 0)),
+                     "group": (("point",), np.array(group)), "u_star": (("time",), np.zeros(frames))},
+                    coords={"field_time": t, "marker_time": t, "time": t},
+                    attrs={"config": json.dumps(cfg), "wall_time_s": 10.0, "steps": 300, "seconds_per_step": 0.002,
+                           "dt": cm.Layout(N).dt})
+    ds.to_netcdf(path)
+    return path
+
+
+def test_heartpump_reader_and_the_same_answer_as_the_c(tmp_path):
+    """Uniform flow in both codes' files gives the same U*; the section spans d in both."""
+    hp = hp_run(tmp_path / "hp.nc")
+    c = write_c_dir(tmp_path / "c", 3)
+    assert main(["--c-dir", str(c), "--heartpump-run", str(hp), "--n", str(N), "--out", str(tmp_path / "o")]) == 0
+    r = json.loads((tmp_path / "o" / f"ciona_compare_n{N}.json").read_text())
+    for code in ("C", "heartpump"):
+        assert r[code]["u_star"][1] == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-5)
+        assert r[code]["section_width_over_d"] == pytest.approx(1.0, rel=1e-4)
+    assert r["heartpump"]["s_per_beat"] == pytest.approx(0.002 * cm.STEPS_PER_BEAT)
+    assert r["heartpump"]["peak_occlusion"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_heartpump_run_without_fields_exits_2(tmp_path, capsys):
+    import xarray as xr
+    xr.Dataset({"u_star": (("time",), np.zeros(2))}, coords={"time": [0.0, 1.0]}).to_netcdf(tmp_path / "r.nc")
+    assert main(["--heartpump-run", str(tmp_path / "r.nc"), "--n", str(N), "--out", str(tmp_path / "o")]) == 2
+    assert "not a run with fields and markers" in capsys.readouterr().err
