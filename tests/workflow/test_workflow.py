@@ -1,4 +1,4 @@
-"""The Snakemake workflow: lint, dry runs (default, paper, SLURM profile) and a real smoke study."""
+"""The Snakemake workflow: lint, dry runs (default, paper, Ciona, SLURM profile) and a real smoke study."""
 import json
 import os
 import subprocess
@@ -23,7 +23,7 @@ def test_lint_clean():
     assert p.returncode == 0, p.stdout + p.stderr
 
 
-@pytest.mark.parametrize("cfg", ["config.yaml", "paper.yaml"])
+@pytest.mark.parametrize("cfg", ["config.yaml", "paper.yaml", "ciona.yaml"])
 def test_dry_run(tmp_path, cfg):
     p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", cfg),
             "--replace-workflow-config")
