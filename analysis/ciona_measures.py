@@ -88,10 +88,16 @@ def station_fraction(flex_outer0, straight):
 
 def beat_means(tb, x, beats, reduce=np.mean):
     """reduce (mean) of x over the frames of each whole beat b (tb in [b, b + 1) beats), b = 0 … beats − 1;
-    nan for a beat without frames."""
-    x = np.asarray(x)
-    return [float(reduce(x[(tb >= b) & (tb < b + 1)])) if np.any((tb >= b) & (tb < b + 1)) else float("nan")
-            for b in range(int(beats))]
+    nan for a beat the frames do not cover (no frame, or the last frame more than 1.5 frame intervals before the
+    beat's end: a run that stopped, or is still running, inside the beat)."""
+    x, tb = np.asarray(x), np.asarray(tb)
+    spacing = float(np.median(np.diff(tb))) if tb.size > 1 else np.inf
+    out = []
+    for b in range(int(beats)):
+        inside = (tb >= b) & (tb < b + 1)
+        covered = inside.any() and tb.max() >= b + 1 - 1.5 * spacing
+        out.append(float(reduce(x[inside])) if covered else float("nan"))
+    return out
 
 
 def measures(fr, beats=2, section=None):

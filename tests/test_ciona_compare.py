@@ -226,3 +226,14 @@ def test_heartpump_run_without_fields_exits_2(tmp_path, capsys):
     xr.Dataset({"u_star": (("time",), np.zeros(2))}, coords={"time": [0.0, 1.0]}).to_netcdf(tmp_path / "r.nc")
     assert main(["--heartpump-run", str(tmp_path / "r.nc"), "--n", str(N), "--out", str(tmp_path / "o")]) == 2
     assert "not a run with fields and markers" in capsys.readouterr().err
+
+
+def test_a_beat_the_frames_do_not_cover_has_no_mean():
+    """A run that stopped (or is still running) inside beat 2 gives beat 2 no mean, not a mean of its part."""
+    from analysis.ciona_measures import beat_means
+    tb = np.arange(0, 2, 1 / 50)                   # 100 frames: beats 0 and 1 whole
+    x = np.where(tb < 1, 1.0, 3.0)
+    assert beat_means(tb, x, 2) == [1.0, 3.0]
+    part = tb < 1.84                               # 92 % of the run
+    m = beat_means(tb[part], x[part], 2)
+    assert m[0] == 1.0 and np.isnan(m[1])
