@@ -98,15 +98,6 @@ def stale(report, fresh, where):
                          "report: rerun snakemake before quoting it)")
 
 
-def default_verdicts(df):
-    """claim | verdict on all rows | per regime of resolved.REGIMES, evaluated afresh from the default table."""
-    v = claims.evaluate(df)[["claim", "verdict"]].rename(columns={"verdict": "default"})
-    for name, sel in tier.REGIMES.items():
-        r = claims.evaluate(sel(df))[["claim", "verdict"]].rename(columns={"verdict": f"default {name}"})
-        v = v.merge(r, on="claim")
-    return v.to_markdown(index=False)
-
-
 def block(df, report, resolved=None):
     n = ",".join(map(str, sorted(set(df.N))))
     legend = "; ".join(x for x in [not_periodic(df), "† the two realisations disagree", "‡ resolution error unknown "
@@ -132,7 +123,8 @@ def block(df, report, resolved=None):
     else:
         out += ["The paper's claims as computed by `analysis/claims.py`, on all rows and per regime (the rules "
                 "and deciding numbers: report section *The paper's claims, decided from the data*; no resolved "
-                "tier in these results):", "", default_verdicts(df), ""]
+                "tier in these results):", "",
+                tier.default_verdicts(df).filter(regex="^(claim|default)").to_markdown(index=False), ""]
     regime = section(report, "Where the bifurcation is (`snakemake regime_map`)")
     if regime:
         keep = [l for l in regime.splitlines() if l.startswith("- Wo") or l.startswith("D_reach")]

@@ -99,14 +99,21 @@ def third_beat_mean(beat_means):
     return float(beat_means[2]) if len(beat_means) >= 3 else math.nan
 
 
-def verdicts(default, resolved):
-    """Per claim: the verdict at the default tier (all Wo and per regime) and at the resolved tier (per regime
-    it covers), with the resolved tier's deciding numbers. Columns: claim, default, default Wo <= 3,
-    default Wo >= 10, resolved Wo <= 3, resolved_deciding, changed."""
+def default_verdicts(default):
+    """Per claim: the default table's verdict on all rows and per regime (columns claim, default, default
+    <regime>, and _d <regime>, its deciding numbers)."""
     base = claims.evaluate(default)[["claim", "verdict"]].rename(columns={"verdict": "default"})
     for name, sel in REGIMES.items():
         v = claims.evaluate(sel(default))[["claim", "verdict", "deciding"]]
         base = base.merge(v.rename(columns={"verdict": f"default {name}", "deciding": f"_d {name}"}), on="claim")
+    return base
+
+
+def verdicts(default, resolved):
+    """Per claim: the verdict at the default tier (all Wo and per regime) and at the resolved tier (per regime
+    it covers), with the resolved tier's deciding numbers. Columns: claim, default, default Wo <= 3,
+    default Wo >= 10, resolved Wo <= 3, resolved_deciding, changed."""
+    base = default_verdicts(default)
     res = claims.evaluate(REGIMES["Wo <= 3"](resolved))
     base = base.merge(res[["claim", "verdict", "deciding", "comparisons"]].rename(
         columns={"verdict": "resolved Wo <= 3", "deciding": "resolved_deciding",
