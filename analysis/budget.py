@@ -9,6 +9,7 @@ measured seconds per beat at its N, scaled by its cells, × the beats it is expe
 them. Other jobs (tables, figures, FHN cables, stability probes) are counted with their runtime request as an
 upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound."""
 import argparse
+import glob
 import os
 import re
 import subprocess
@@ -20,6 +21,8 @@ import pandas as pd
 
 JOB = re.compile(r"^\s*rule (\w+):\s*$")
 RESOURCES = re.compile(r"^\s*resources: (.*)$")
+BENCHMARK = re.compile(r"^\s*(benchmark|log): (.*)$")
+RUN_WALL = re.compile(r"racetrack: done after \d+ steps .*?, ([\d.]+) s wall")
 STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
 NOTHING = "Nothing to be done"
 
@@ -59,19 +62,24 @@ def job_stats(text):
 
 
 def parse(text):
-    """[(rule, resources dict)] of every job block of a dry-run text ("rule NAME:" ... "resources: k=v, ...").
-    Raises UnreadablePlan unless the blocks read account for every job of the text's job-stats table (or the
+    """[(rule, resources dict)] of every job block of a dry-run text ("rule NAME:" ... "resources: k=v, ...");
+    a block's "benchmark:" and "log:" paths, where it has them, are kept in the dict. Raises UnreadablePlan
+    unless the blocks read account for every job of the text's job-stats table (or the
     text says there is nothing to be done): a changed wording must not read as 0 core-hours."""
-    jobs, rule = [], None
+    jobs, rule, paths = [], None, {}
     for line in text.splitlines():
         m = JOB.match(line)
         if m:
-            rule = m.group(1)
+            rule, paths = m.group(1), {}
+            continue
+        m = BENCHMARK.match(line)
+        if m and rule:
+            paths[m.group(1)] = m.group(2).strip()
             continue
         m = RESOURCES.match(line)
         if m and rule:
             res = dict(kv.split("=", 1) for kv in m.group(1).split(", ") if "=" in kv)
-            jobs.append((rule, res))
+            jobs.append((rule, {**res, **paths}))
             rule = None
     stats = job_stats(text)
     if stats is None:
@@ -104,6 +112,60 @@ def summarise(target, jobs, cores, configfile=None):
             "other jobs (request ≤ min)": f"{len(other)} (≤ {sum(m for _, m in other):.0f})"}
 
 
+def benchmark_seconds(path):
+    """The wall seconds a Snakemake benchmark TSV recorded (column `s`, the median over its repeats)."""
+    return float(pd.read_csv(path, sep="\t")["s"].median())
+
+
+def job_seconds(res, workdir):
+    """The wall seconds a job took in `workdir`: its benchmark file's, else (a rule without `benchmark:`) the
+    solver's "done after ..., S s wall" line in its log; None when it has not run there."""
+    for key, read in (("benchmark", benchmark_seconds), ("log", _log_wall)):
+        path = os.path.join(workdir, res[key]) if key in res else None
+        if path and os.path.exists(path):
+            got = read(path)
+            if got is not None:
+                return got
+    return None
+
+
+def _log_wall(path):
+    with open(path) as fh:
+        m = RUN_WALL.search(fh.read())
+    return float(m.group(1)) if m else None
+
+
+def measured(jobs, workdir):
+    """The estimate beside the measurement, per rule and in total: for every costed job of `jobs` (a plan of the
+    whole target) that ran in `workdir` (`job_seconds`), its estimated and measured seconds. Ratios are
+    measured / estimated: of the sums, and the median, min and max over the jobs. Jobs not yet run are counted."""
+    rows = [(rule, float(res["est_core_s"]), job_seconds(res, workdir)) for rule, res in jobs if "est_core_s" in res]
+    df = pd.DataFrame(rows, columns=["rule", "est", "got"])
+    out = []
+    for rule, g in list(df.groupby("rule", sort=False)) + [("total", df)]:
+        ran = g.dropna(subset=["got"])
+        ratio = ran["got"] / ran["est"].clip(lower=1.0)
+        out.append({"rule": rule, "jobs": len(g), "measured jobs": len(ran),
+                    "estimated core-h": round(ran["est"].sum() / 3600, 3),
+                    "measured core-h": round(ran["got"].sum() / 3600, 3),
+                    "measured / estimated": round(ran["got"].sum() / max(ran["est"].sum(), 1.0), 2),
+                    "per job: median (min–max)": (f"{ratio.median():.2f} ({ratio.min():.2f}–{ratio.max():.2f})"
+                                                  if len(ran) else "")})
+    return out
+
+
+STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]", re.M)
+
+
+def log_span(path):
+    """Seconds from the first to the last timestamp of a Snakemake log (its wall time, start to finish)."""
+    with open(path) as fh:
+        stamps = [pd.to_datetime(m, format="%a %b %d %H:%M:%S %Y") for m in STAMP.findall(fh.read())]
+    if len(stamps) < 2:
+        raise ValueError(f"{path}: fewer than two timestamps; not a Snakemake run log")
+    return (stamps[-1] - stamps[0]).total_seconds()
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("targets", nargs="*", default=["all"])
@@ -111,12 +173,21 @@ def main(argv=None):
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--pending", action="store_true", help="only the jobs not yet done here (a dry run in the current "
                     "directory instead of an empty one)")
+    ap.add_argument("--measured", metavar="DIR", help="beside the estimate, what the benchmarks of a run in DIR "
+                    "measured (per rule and in total), and the wall time of DIR's newest Snakemake log")
     a = ap.parse_args(argv)
     try:
-        rows = [summarise(t, plan(t, a.configfile, a.pending), a.cores, a.configfile) for t in a.targets]
+        plans = {t: plan(t, a.configfile, a.pending) for t in a.targets}
     except UnreadablePlan as e:
         raise SystemExit(f"analysis.budget: {e}") from None
-    print(pd.DataFrame(rows).to_markdown(index=False))
+    print(pd.DataFrame([summarise(t, j, a.cores, a.configfile) for t, j in plans.items()]).to_markdown(index=False))
+    if a.measured:
+        for t, jobs in plans.items():
+            print(f"\n{t}, measured in {a.measured}:\n")
+            print(pd.DataFrame(measured(jobs, a.measured)).to_markdown(index=False))
+        logs = sorted(glob.glob(os.path.join(a.measured, ".snakemake", "log", "*.snakemake.log")))
+        if logs:
+            print(f"\nwall time of {os.path.relpath(logs[-1], a.measured)}: {log_span(logs[-1]) / 3600:.2f} h")
 
 
 if __name__ == "__main__":

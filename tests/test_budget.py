@@ -50,3 +50,50 @@ def test_the_command_exits_with_the_reason(monkeypatch):
     monkeypatch.setattr(budget, "dry_run", lambda *a, **k: "Building DAG of jobs...\nsomething else entirely\n")
     with pytest.raises(SystemExit, match="analysis.budget: cannot read the Snakemake dry run"):
         budget.main(["resolved"])
+
+
+def _bench(root, path, seconds):
+    full = root / path
+    full.parent.mkdir(parents=True, exist_ok=True)
+    full.write_text("s\th:m:s\tmax_rss\n" + f"{seconds}\t0:00:00\t1.0\n")
+
+
+def test_every_costed_job_keeps_its_benchmark_or_log_path(text):
+    jobs = budget.parse(text)
+    assert all("log" in r for _, r in jobs if "est_core_s" in r)
+    assert {x for x, r in jobs if "est_core_s" in r and "benchmark" not in r} == {"convergence_run"}
+    resolved = [r for x, r in jobs if x == "resolved_run"]
+    assert {r["benchmark"] for r in resolved} >= {"results/benchmarks/resolved/D~100.0_Wo~1.0_n~48.tsv",
+                                                  "results/benchmarks/resolved/D~0.1_Wo~1.0_n~96.tsv"}
+
+
+def test_measured_sets_each_benchmark_beside_its_estimate(text, tmp_path):
+    jobs = budget.parse(text)
+    runs = [r for x, r in jobs if x == "resolved_run"]
+    for r, factor in zip(runs[:2], (2.0, 4.0)):                  # two of the five jobs ran, at 2x and 4x
+        _bench(tmp_path, r["benchmark"], factor * float(r["est_core_s"]))
+    rows = {row["rule"]: row for row in budget.measured(jobs, str(tmp_path))}
+    row = rows["resolved_run"]
+    assert row["jobs"] == 5 and row["measured jobs"] == 2
+    est = sum(float(r["est_core_s"]) for r in runs[:2])
+    assert row["measured / estimated"] == round((2 * float(runs[0]["est_core_s"]) + 4 * float(runs[1]["est_core_s"]))
+                                                / est, 2)
+    assert row["per job: median (min–max)"] == "3.00 (2.00–4.00)"
+    assert rows["simulate"]["measured jobs"] == 0 and rows["total"]["measured jobs"] == 2
+    assert rows["total"]["jobs"] == 25
+    conv = next(r for x, r in jobs if x == "convergence_run")   # no benchmark: the solver's log line counts
+    (tmp_path / conv["log"]).parent.mkdir(parents=True)
+    (tmp_path / conv["log"]).write_text("INFO racetrack: step 10/20\nINFO racetrack: done after 57 steps (t = 11), "
+                                        "29.77 s wall (first step 2.19 s), 0.484 ms/step; stop: t_end\n")
+    rows = {row["rule"]: row for row in budget.measured(jobs, str(tmp_path))}
+    assert rows["convergence_run"]["measured jobs"] == 1 and rows["convergence_run"]["measured core-h"] == 0.008
+
+
+def test_log_span_is_first_to_last_timestamp(tmp_path):
+    log = tmp_path / "x.snakemake.log"
+    log.write_text("Assuming unrestricted shared filesystem usage.\n[Sun Dec 20 05:46:56 2026]\nrule simulate:\n"
+                   "[Sun Dec 20 06:10:00 2026]\nFinished job 3.\n[Sun Dec 20 08:01:26 2026]\nComplete log(s): x\n")
+    assert budget.log_span(str(log)) == 2 * 3600 + 14 * 60 + 30
+    log.write_text("no stamps here\n")
+    with pytest.raises(ValueError, match="not a Snakemake run log"):
+        budget.log_span(str(log))

@@ -74,6 +74,8 @@ rule convergence_run:
         "results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.nc",
     log:
         "results/logs/convergence/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.log",
+    benchmark:
+        "results/benchmarks/convergence/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.tsv"
     wildcard_constraints:
         n=r"\d+",
         dts=FLOAT,
