@@ -29,6 +29,11 @@ MIN_REQUEST_MIN = 10
 # beats a periodic run takes beyond scene.beats.min before it stops: mean 5.6 beats at min 4 over the 55 Wo <= 3
 # runs of the default study (2026-12-17); a batch-statistics run always runs to time.t_end
 EXTRA_BEATS = 1.6
+# steps per beat grow as stiffness^STIFF_EXPONENT above stiffness 1 with `dt: auto` (the structure's explicit limit,
+# dt ∝ 1/√k, binds). Measured in the resolved tier (clean clone, 2026-12-20, steps per beat against stiffness 1):
+# N = 288: s = 2 1.41×, s = 4 1.99×; N = 192: 1.35×, 1.86×; N = 128: s = 4 1.47× (an upper bound there). Below
+# stiffness 1 other limits bind (s = 0.25 and 0.5 at N = 128: 0.97×), so softer runs keep the stiffness-1 cost.
+STIFF_EXPONENT = 0.5
 # peak resident memory of one run: MEMORY_BASE_MB + MEMORY_PER_CELL_B per grid cell, requested with MEMORY_MARGIN;
 # measured (Snakemake benchmark max_rss of the resolved tier's runs, 2026-12-17): 236 MB at 40 960 cells (N = 256,
 # fitted box), 397 MB at 163 840 (N = 512, fitted box)
@@ -67,11 +72,13 @@ def cells(raw):
 
 def beat_seconds(raw, table=None):
     """Seconds per beat of one run: the square-box cost at its N, scaled by the cells (ny / nx: the step count
-    per beat is set by h, the work per step by the cells), divided by time.dt_scale and by scene.frequency (a
-    beat lasts 1/f time units at the same step)."""
+    per beat is set by h, the work per step by the cells), by stiffness^STIFF_EXPONENT above 1 with `dt: auto`,
+    divided by time.dt_scale and by scene.frequency (a beat lasts 1/f time units at the same step)."""
     c = filled(raw)
     nx, ny = cells(c)
-    return seconds_per_beat(nx, table) * ny / nx / float(c["time"]["dt_scale"]) / float(c["scene"]["frequency"])
+    stiff = max(1.0, float(c["scene"]["stiffness"])) ** STIFF_EXPONENT if c["time"]["dt"] == "auto" else 1.0
+    return (seconds_per_beat(nx, table) * ny / nx * stiff / float(c["time"]["dt_scale"])
+            / float(c["scene"]["frequency"]))
 
 
 def max_beats(raw):

@@ -53,3 +53,14 @@ def test_defaults_come_from_the_solver_schema(monkeypatch):
     assert cost.beat_seconds({}, toy) == pytest.approx(2.0)
     monkeypatch.setattr(COMMON["time"]["t_end"], "default", 20.0)
     assert cost.expected_beats({}) == pytest.approx(1 + cost.EXTRA_BEATS)
+
+
+def test_a_stiffer_tube_costs_sqrt_stiffness_more_per_beat_with_auto_dt_only():
+    base = {"scene": {"type": "racetrack"}, "grid": {"n": 288, "height": 0.625}}
+    one = cost.beat_seconds(base)
+    four = cost.beat_seconds({**base, "scene": {"type": "racetrack", "stiffness": 4.0}})
+    soft = cost.beat_seconds({**base, "scene": {"type": "racetrack", "stiffness": 0.25}})
+    assert four == pytest.approx(2.0 * one) and soft == pytest.approx(one)    # measured 1.99x at N = 288
+    fixed = {**base, "time": {"dt": 1e-5}}
+    assert cost.beat_seconds({**fixed, "scene": {"type": "racetrack", "stiffness": 4.0}}) == \
+        pytest.approx(cost.beat_seconds(fixed))
