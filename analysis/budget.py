@@ -21,7 +21,7 @@ import pandas as pd
 
 JOB = re.compile(r"^\s*rule (\w+):\s*$")
 RESOURCES = re.compile(r"^\s*resources: (.*)$")
-BENCHMARK = re.compile(r"^\s*(benchmark|log): (.*)$")
+PATHS = re.compile(r"^\s*(benchmark|log): (.*)$")   # a job block's benchmark and log paths
 RUN_WALL = re.compile(r"racetrack: done after \d+ steps .*?, ([\d.]+) s wall")
 STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
 NOTHING = "Nothing to be done"
@@ -72,7 +72,7 @@ def parse(text):
         if m:
             rule, paths = m.group(1), {}
             continue
-        m = BENCHMARK.match(line)
+        m = PATHS.match(line)
         if m and rule:
             paths[m.group(1)] = m.group(2).strip()
             continue

@@ -31,7 +31,7 @@ MIN_REQUEST_MIN = 10
 EXTRA_BEATS = 1.6
 # steps per beat grow as stiffness^STIFF_EXPONENT above stiffness 1 with `dt: auto` (the structure's explicit limit,
 # dt ∝ 1/√k, binds). Measured in the resolved tier (clean clone, 2026-12-20, steps per beat against stiffness 1):
-# N = 288: s = 2 1.41×, s = 4 1.99×; N = 192: 1.35×, 1.86×; N = 128: s = 4 1.47× (an upper bound there). Below
+# N = 288: s = 2 1.41×, s = 4 1.99×; N = 192: 1.35×, 1.86×; N = 128: s = 4 1.47× (√s bounds it there). Below
 # stiffness 1 other limits bind (s = 0.25 and 0.5 at N = 128: 0.97×), so softer runs keep the stiffness-1 cost.
 STIFF_EXPONENT = 0.5
 # peak resident memory of one run: MEMORY_BASE_MB + MEMORY_PER_CELL_B per grid cell, requested with MEMORY_MARGIN;
