@@ -109,3 +109,5 @@ resolved:
     - {D: 1.0, stiffness: 2.0, variant: fixed_occlusion}
     - {D: 1.0, stiffness: 4.0, variant: fixed_occlusion}
   square_check: [{D: 100.0, Wo: 1.0}, {D: 0.1, Wo: 3.0}, {D: 100.0, Wo: 10.0}]   # fitted vs square box, N = 128
+  replicate: []                       # none: the D = 100 replicates at N = 432 measured 1.02 core-h, over the
+                                      # 2.5 h budget (workflow/README.md); the report prices each fine point's one

@@ -11,6 +11,7 @@ rule simulate:
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
     threads: 1
+    priority: lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness))
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
         est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness)),
@@ -33,6 +34,7 @@ rule simulate_variant:
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant),
     threads: 1
+    priority: lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant))
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
         est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),

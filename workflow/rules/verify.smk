@@ -82,6 +82,7 @@ rule convergence_run:
     params:
         solver=conv_config,
     threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
+    priority: lambda wc: estimate_seconds(conv_config(wc))
     resources:
         runtime=lambda wc: request_minutes(conv_config(wc)),
         est_core_s=lambda wc: estimate_seconds(conv_config(wc)),
