@@ -142,8 +142,9 @@ STUDY = {
                           "statistics.perturbation) at their finest level: their spread is added to the point's "
                           "error, and two realisations that disagree beyond their statistical errors mark the point "
                           "not reproducible (its claims stay open). Default: the D = 100 points, whose lead decides "
-                          "claims a, b and c (all four fine points would exceed the tier's 2.5 h budget: the report "
-                          "prices the others)",
+                          "claims a, b and c; config/config.yaml runs none, to keep `snakemake resolved` within its "
+                          "2.5 h on 2 cores (that pair at N = 432 measured 1.02 core-h); the report prices the fine "
+                          "points without one",
                           fields={"D": Spec("number", None, "FHN diffusivity", **POSITIVE),
                                   "Wo": Spec("number", None, "Womersley number", **POSITIVE)}, required=("D", "Wo")),
         "threads": Spec("integer", 1, "threads of one tier run (1: two runs side by side use 2 cores better)",
