@@ -13,6 +13,14 @@ from analysis.stability import rubber_band
 from analysis.study import default_n, resolve_study
 from solver.schema import ConfigError
 
+
+def estimated(make_config):
+    """A run rule's job cost by the cost model, wildcards -> core-seconds (make_config: wildcards -> its solver
+    config). Both its resource est_core_s and its priority: longest first, so the finest rungs start early instead
+    of ending a target alone on one core."""
+    return lambda wc: estimate_seconds(make_config(wc))
+
+
 try:                                      # every default filled; a bad key (study or solver) fails here
     config.update(resolve_study(config))
 except ConfigError as _bad:               # exit 2 naming every bad key, as the solver's CLI does

@@ -8,8 +8,6 @@ RES = config["resolved"]
 RES_LEVELS = tier.levels(RES)
 RES_RUNS = {tier.path(config, p, n): list(p) for p, ns in RES_LEVELS.items() for n in ns}
 RES_REPLICATES = {tier.replicate_path(p, n): list(p) for p, n in tier.replicates(RES).items()}
-# Run rules (here, simulate.smk, verify.smk) have priority = their estimated core-seconds: longest first, so the
-# finest rungs start early instead of ending the target alone on one core.
 # study points at the default N in the square box: the fitted box is checked against them at equal N
 RES_SQUARE = {tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)}
 RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
@@ -32,10 +30,10 @@ rule resolved_run:
     params:
         solver=tier_run_config,
     threads: RES["threads"]
-    priority: lambda wc: estimate_seconds(tier_run_config(wc))
+    priority: estimated(tier_run_config)
     resources:
         runtime=lambda wc: request_minutes(tier_run_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(tier_run_config(wc)),
+        est_core_s=estimated(tier_run_config),
         mem_mb=lambda wc: memory_mb(tier_run_config(wc)),
     conda:
         "../envs/heartpump.yaml"
@@ -55,10 +53,10 @@ rule resolved_replicate_run:
     params:
         solver=tier_replicate_config,
     threads: RES["threads"]
-    priority: lambda wc: estimate_seconds(tier_replicate_config(wc))
+    priority: estimated(tier_replicate_config)
     resources:
         runtime=lambda wc: request_minutes(tier_replicate_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(tier_replicate_config(wc)),
+        est_core_s=estimated(tier_replicate_config),
         mem_mb=lambda wc: memory_mb(tier_replicate_config(wc)),
     conda:
         "../envs/heartpump.yaml"
@@ -78,10 +76,10 @@ rule resolved_square_run:
     params:
         solver=tier_square_config,
     threads: RES["threads"]
-    priority: lambda wc: estimate_seconds(tier_square_config(wc))
+    priority: estimated(tier_square_config)
     resources:
         runtime=lambda wc: request_minutes(tier_square_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(tier_square_config(wc)),
+        est_core_s=estimated(tier_square_config),
         mem_mb=lambda wc: memory_mb(tier_square_config(wc)),
     conda:
         "../envs/heartpump.yaml"

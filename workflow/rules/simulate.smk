@@ -11,10 +11,10 @@ rule simulate:
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
     threads: 1
-    priority: lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness))
+    priority: estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness))
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
-        est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness)),
+        est_core_s=estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness)),
         mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness)),
     group:
         "simulate"
@@ -34,10 +34,10 @@ rule simulate_variant:
     params:
         solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant),
     threads: 1
-    priority: lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant))
+    priority: estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant))
     resources:
         runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
-        est_core_s=lambda wc: estimate_seconds(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
+        est_core_s=estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
         mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
     group:
         "simulate"

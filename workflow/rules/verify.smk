@@ -82,10 +82,10 @@ rule convergence_run:
     params:
         solver=conv_config,
     threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
-    priority: lambda wc: estimate_seconds(conv_config(wc))
+    priority: estimated(conv_config)
     resources:
         runtime=lambda wc: request_minutes(conv_config(wc)),
-        est_core_s=lambda wc: estimate_seconds(conv_config(wc)),
+        est_core_s=estimated(conv_config),
         mem_mb=lambda wc: memory_mb(conv_config(wc)),
     conda:
         "../envs/heartpump.yaml"
