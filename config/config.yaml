@@ -1,6 +1,6 @@
 # Default study: the paper's sweeps at the default resolution (N = 128), sized to finish within about an
 # hour on a 2-core machine with `snakemake --cores 2`. Every key is described in config/README.md and in
-# analysis/study.py (the study keys) and the solver schema.
+# analysis/study/plan.py (the study keys) and the solver schema.
 
 # Base racetrack configuration shared by every sweep point (any solver key; validated by the solver).
 base:
@@ -94,7 +94,7 @@ stability:
   spacing: [0.25, 0.5, 1.0]           # extra bisections at stiffness 1 (Lagrangian spacing / h)
   membrane: {n: [64, 128], layout: [staggered, collocated]}   # the rubber-band membrane
 
-# The resolved tier (`snakemake resolved`, opt-in; analysis/tier.py): every point on the grid ladder n with the
+# The resolved tier (`snakemake resolved`, opt-in; analysis/study/tier_runs.py): every point on the grid ladder n with the
 # study's own beat rule; the N = 128 rung is the default study's run itself. Unlisted keys: their defaults
 # (config/README.md).
 resolved:

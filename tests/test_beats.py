@@ -1,4 +1,4 @@
-"""analysis.beats: the statistics of a run computed from its file. Which error applies (periodic residual or
+"""analysis.runs.beats: the statistics of a run computed from its file. Which error applies (periodic residual or
 batch means) and what each column means, on synthetic runs whose answers are known."""
 import json
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.beats import summary
+from analysis.runs.beats import summary
 from solver.config import resolve
 
 SAMPLES = 200          # per beat

@@ -1,10 +1,10 @@
-"""analysis.budget reads Snakemake's dry-run text: on a recorded one (Snakemake 9.27.1, `snakemake resolved -n` of
+"""analysis.study.budget reads Snakemake's dry-run text: on a recorded one (Snakemake 9.27.1, `snakemake resolved -n` of
 config/smoke.yaml in an empty directory, tests/data/dryrun_smoke_resolved.txt), and loudly on text it cannot read."""
 import os
 
 import pytest
 
-from analysis import budget
+from analysis.study import budget
 
 RECORDED = os.path.join(os.path.dirname(__file__), "data", "dryrun_smoke_resolved.txt")
 
@@ -48,7 +48,7 @@ def test_nothing_to_be_done_is_an_empty_plan():
 
 def test_the_command_exits_with_the_reason(monkeypatch):
     monkeypatch.setattr(budget, "dry_run", lambda *a, **k: "Building DAG of jobs...\nsomething else entirely\n")
-    with pytest.raises(SystemExit, match="analysis.budget: cannot read the Snakemake dry run"):
+    with pytest.raises(SystemExit, match="analysis.study.budget: cannot read the Snakemake dry run"):
         budget.main(["resolved"])
 
 

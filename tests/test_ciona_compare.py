@@ -1,14 +1,14 @@
-"""analysis/ciona_compare (issue 27): the C-format parser on a synthetic run directory, the section U* on analytic
+"""analysis/ciona_compare: the C-format parser on a synthetic run directory, the section U* on analytic
 fields, occlusion, area and front on synthetic markers with known answers, and the refusals (exit 2)."""
 import json
 
 import numpy as np
 import pytest
 
-from analysis import ciona_model as cm
-from analysis.ciona_compare import main
-from analysis.ciona_measures import (bilinear, front, occlusion, section_ustar, top_section, tube_area)
-from analysis.ciona_read import BadInput, elapsed_seconds, read_c
+from analysis.peers import ciona_model as cm
+from analysis.peers.ciona_compare import main
+from analysis.peers.ciona_measures import (bilinear, front, occlusion, section_ustar, top_section, tube_area)
+from analysis.peers.ciona_read import BadInput, elapsed_seconds, read_c
 
 N = 64
 LAY = cm.Layout(N)
@@ -230,7 +230,7 @@ def test_heartpump_run_without_fields_exits_2(tmp_path, capsys):
 
 def test_a_beat_the_frames_do_not_cover_has_no_mean():
     """A run that stopped (or is still running) inside beat 2 gives beat 2 no mean, not a mean of its part."""
-    from analysis.ciona_measures import beat_means
+    from analysis.peers.ciona_measures import beat_means
     tb = np.arange(0, 2, 1 / 50)                   # 100 frames: beats 0 and 1 whole
     x = np.where(tb < 1, 1.0, 3.0)
     assert beat_means(tb, x, 2) == [1.0, 3.0]

@@ -1,4 +1,4 @@
-"""config/ciona.yaml (issue 27 item 2): a valid study whose scene is the C model at its own N = 512
+"""config/ciona.yaml: a valid study whose scene is the C model at its own N = 512
 (analysis/ciona_model.mirror_scene), whose Wo = 0.656 point has the C's viscosity."""
 import math
 import os
@@ -6,9 +6,9 @@ import os
 import pytest
 import yaml
 
-from analysis import ciona_model as cm
-from analysis.grid import run_config
-from analysis.study import resolve_study
+from analysis.peers import ciona_model as cm
+from analysis.study.grid import run_config
+from analysis.study.plan import resolve_study
 from solver.config import ConfigError, resolve
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -1,4 +1,4 @@
-"""The keys that let the racetrack express the Ciona model of Waldrop & Miller's C program (issue 27, item 1):
+"""The keys that let the racetrack express the Ciona model of Waldrop & Miller's C program:
 per-wall stretching stiffness, springs along the rigid loop, axial tethers, a flexible section spanning the whole
 straight, where the pericardium's caps sit, FHN ends held at v = 0. Each: its physics, its refusal (exit 2
 naming the key), and all of them at their defaults leave a run unchanged (to round-off against a stored reference)."""

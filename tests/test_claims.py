@@ -1,10 +1,10 @@
-"""analysis.claims: each claim's verdict is computed from the table and flips when one value moves across its error."""
+"""analysis.verdicts.claims: each claim's verdict is computed from the table and flips when one value moves across its error."""
 import itertools
 
 import numpy as np
 import pandas as pd
 
-from analysis import claims
+from analysis.verdicts import claims
 
 U100 = {0.1: 0.10, 0.8: 0.30, 1.0: 0.28, 10.0: 0.15, 30.0: 0.12}     # D = 100: peak at 0.8, forward everywhere
 OTHER = {0.1: 0.005, 1.0: 0.03, 10.0: 0.05}                           # other D: little flow

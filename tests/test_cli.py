@@ -42,9 +42,9 @@ def test_help_documents_options():
 
 
 def test_config_readme_is_current():
-    from analysis.config_docs import text
+    from analysis.study.config_docs import text
     with open(f"{ROOT}/config/README.md") as fh:
-        assert fh.read() == text(), "config/README.md is stale: run python -m analysis.config_docs"
+        assert fh.read() == text(), "config/README.md is stale: run python -m analysis.study.config_docs"
 
 
 def _cli(*args):

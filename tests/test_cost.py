@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from analysis import cost
+from analysis.study import cost
 
 
 def test_power_law_is_reproduced_between_and_beyond_the_levels():

@@ -5,7 +5,7 @@ in a fitted rectangular box (grid.height)."""
 import numpy as np
 import pytest
 
-from analysis.stability import attempt, rubber_band
+from analysis.verification.stability import attempt, rubber_band
 from solver.config import resolve
 from solver.dt_estimate import LinearisedIB, largest_eigenvalue
 from solver.run import prepare
@@ -67,7 +67,7 @@ def test_auto_between_half_and_0p8_of_largest_stable(name):
     assert bad["completed"] == 0 and "blow-up" in bad["reason"], "auto is below half of the limit"
 
 
-def test_ellipse_issue_case_has_the_measured_auto_step():
+def test_ellipse_case_has_the_measured_auto_step():
     """The rubber band that blew up with the old Gershgorin coefficients (auto 5.77e-3, stable at 5e-3):
     auto is now 0.69 of the bisected limit 5.72e-3 at N = 64."""
     r = attempt({**ellipse(64), "time": {"t_end": 0.01}})

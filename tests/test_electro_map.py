@@ -1,4 +1,4 @@
-"""analysis.electro_map on the racetrack's cable: front speed ∝ √D, reach and end-reaching monotone in D,
+"""analysis.cable.electro_map on the racetrack's cable: front speed ∝ √D, reach and end-reaching monotone in D,
 the D_reach bracket, and pulse pile-up at small D under pacing."""
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import electro_map as em
+from analysis.cable import electro_map as em
 
 GRID = (0.1, 0.32, 1.0, 3.2, 10.0, 32.0, 100.0, 180.0, 320.0, 1000.0)
 BEATS = 6                  # paced beats in the tests (the default map uses 20)

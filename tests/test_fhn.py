@@ -171,7 +171,7 @@ def test_stimulus_thresholds_grow_with_diffusivity():
     """A pacemaker loses charge to its neighbours faster at larger D, so the firing threshold rises with D; the
     paper's stimulus (0.5 for 5 units) fires at D = 1 and 1000 with margin; just below the threshold nothing
     leaves the pacemaker."""
-    from analysis.stimulus import _fires, table
+    from analysis.cable.stimulus import _fires, table
     t = table([1.0, 1000.0])
     assert t.fires.all() and t.threshold_amplitude.is_monotonic_increasing
     assert (t.amplitude_margin > 2).all() and (t.duration_margin > 2).all()

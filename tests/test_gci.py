@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.gci import FORMAL_ORDER, FS_OTHER, FS_THREE, gci
+from analysis.verification.gci import FORMAL_ORDER, FS_OTHER, FS_THREE, gci
 
 NS = [128, 192, 288, 432]          # the default ladder: ratio 1.5
 

@@ -36,7 +36,7 @@ def test_relaxing_ellipse():
     area = np.array(rec.data["area_change"])
     xe = np.array(rec.data["x_extent"])
     t = np.array(rec.t)
-    # issue: < 0.5 % at N = 128 over the reference interval t <= 0.4 (numerics.md: -2.8e-3 at t = 0.4);
+    # required: < 0.5 % at N = 128 over the reference interval t <= 0.4 (numerics.md: -2.8e-3 at t = 0.4);
     # the constant-tension circle keeps leaking slowly afterwards (about 1 % per time unit)
     assert np.abs(area[t <= 0.4 + 1e-9]).max() < 5e-3
     assert np.abs(area).max() < 0.02

@@ -65,7 +65,7 @@ def test_movie_refuses_what_it_cannot_draw(tmp_path, kind, expected):
 
 
 def test_movie_of_an_ellipse_run_with_markers_exit_2(run_cli, tmp_path):
-    """The issue's case: a real ellipse run at N = 32 that stored markers (old: KeyError 'flexible_outer')."""
+    """The reported case: a real ellipse run at N = 32 that stored markers (old: KeyError 'flexible_outer')."""
     p, out = run_cli({"scene": {"type": "ellipse"}, "grid": {"n": 32}, "time": {"t_end": 0.005},
                       "output": {"markers": True, "markers_every": 1}})
     assert p.returncode == 0, p.stderr

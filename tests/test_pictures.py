@@ -8,7 +8,7 @@ import pytest
 import yaml
 from PIL import Image
 
-from analysis.phases import choose, front
+from analysis.runs.phases import choose, front
 from conftest import ROOT
 
 S = np.linspace(0, 1, 41)                       # stations

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from analysis.stability import attempt, rubber_band
+from analysis.verification.stability import attempt, rubber_band
 from solver import delta
 from solver.config import resolve
 from solver.grid import Grid
@@ -81,7 +81,7 @@ def test_racetrack_flow_and_leakage_match_double(tmp_path):
     assert (a.attrs["grid_precision"], b.attrs["grid_precision"]) == ("float32", "float64")
     assert a.attrs["dt"] == b.attrs["dt"]                          # the dt estimate is made in double
     assert float(np.abs(a.u_star - b.u_star).max()) < 1e-3
-    from analysis.beats import summary
+    from analysis.runs.beats import summary
     da, db = float(summary(a)["area_drift"]), float(summary(b)["area_drift"])
     assert abs(da - db) <= 0.1 * abs(db), (da, db)                 # leakage unchanged within 10 %
     assert a.velocity_x.shape == b.velocity_x.shape and a.velocity_x.shape[0] >= 2

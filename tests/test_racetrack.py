@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from analysis.beats import summary
+from analysis.runs.beats import summary
 from conftest import ROOT
 from solver.config import resolve
 from solver.scenes.racetrack import build_structure, mu_from_womersley
@@ -80,7 +80,7 @@ def test_short_coarse_run(run_cli):
               "k_m", "steps", "dt"):
         assert a in ds.attrs, a
     for a in ("mean_u_star", "ci95_u_star", "stat_method", "beats_used", "cells_across_tube"):
-        assert a not in ds.attrs, f"{a}: statistics belong to analysis/beats.py, not to the run's file"
+        assert a not in ds.attrs, f"{a}: statistics belong to analysis/runs/beats.py, not to the run's file"
     assert np.isclose(ds.attrs["mu"], mu_from_womersley(1.0, 0.1, 1.0, 1.0))
     s = summary(ds)
     for a in ("mean_u_star", "peak_forward_u_star", "peak_backward_u_star", "net_volume_per_beat",

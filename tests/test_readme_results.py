@@ -1,4 +1,4 @@
-"""The README's generated results block (analysis/readme_results.py): every word about the study and every verdict
+"""The README's generated results block (analysis/verdicts/readme_results.py): every word about the study and every verdict
 from the tables it quotes, never typed, never quoted from a stale report."""
 import re
 
@@ -6,10 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import claims, resolved
-from analysis.readme_results import BEGIN, END, block
-from analysis.report import claims_section
-from analysis.resolved_report import tiers_table
+from analysis.verdicts import tiers
+from analysis.verdicts import claims
+
+from analysis.verdicts.readme_results import BEGIN, END, block
+from analysis.verdicts.report import claims_section
+from analysis.verdicts.tier_report import tiers_table
 
 COMMIT = "0123456789abcdef0123456789abcdef01234567"
 
@@ -40,9 +42,9 @@ def report_of(df, tier=None):
     """A report written by the report's own functions from these tables (a fresh one)."""
     text = "\n".join(["# heartpump report", ""] + claims_section(df))
     if tier is not None:
-        v = resolved.verdicts(df, tier)
+        v = tiers.verdicts(df, tier)
         text += "\n".join(["## The resolved tier (`snakemake resolved`)", "", "### The claims at both tiers", "",
-                           tiers_table(v), "", resolved.changed_sentence(v), "", "Deciding numbers at the resolved "
+                           tiers_table(v), "", tiers.changed_sentence(v), "", "Deciding numbers at the resolved "
                            "tier:", ""])
     return text + "\n## Statistics where the flow is not periodic\n\nx\n"
 
@@ -88,13 +90,13 @@ def test_the_verdicts_in_the_block_are_a_fresh_evaluation_of_the_tables():
     df, tier = default_table(), tier_table()
     text = block(df, report_of(df, tier), tier)
     got = markdown_rows(text[text.index("The paper's claims at both tiers"):], "claim")
-    v = resolved.verdicts(df, tier).set_index("claim")
+    v = tiers.verdicts(df, tier).set_index("claim")
     assert set(got) == set(v.index)
     for c, r in v.iterrows():
         assert got[c][:3] == [r["default"], r["default Wo <= 3"], r["default Wo >= 10"]], c
         if r.covered:
             assert got[c][3] == r["resolved Wo <= 3"], c
-    assert resolved.changed_sentence(resolved.verdicts(df, tier)) in text
+    assert tiers.changed_sentence(tiers.verdicts(df, tier)) in text
     # without the tier: the claims table of claims.evaluate on the default table
     got = markdown_rows(block(df, report_of(df)), "claim")
     fresh = claims.evaluate(df).set_index("claim")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from analysis.regime_map import transition
+from analysis.tables.regime_map import transition
 
 D = np.array([0.1, 0.316, 1.0, 3.16, 10.0, 31.6, 100.0])
 

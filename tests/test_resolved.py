@@ -6,10 +6,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import cost, resolved
-from analysis import tier
-from analysis.grid import run_config
-from analysis.study import resolve_study
+from analysis.study import cost
+
+from analysis.tier import estimate as resolved
+from analysis.study import tier_runs as tier
+from analysis.study.grid import run_config
+from analysis.study.plan import resolve_study
+from analysis.verdicts import tiers
 from solver.config import resolve
 from solver.config import ConfigError
 
@@ -130,10 +133,10 @@ def test_claim_verdicts_change_when_the_resolved_values_separate():
                                             "error_u_star": err, "variant": "base"} for D, v in vals.items()])
     default = rows({0.1: -0.05, 100.0: 0.13}, 0.07)      # |U*(0.1)| vs 0.25 |U*(100)|: within errors
     tier = rows({0.1: 0.005, 100.0: 0.12}, 0.005)         # decided: little flow at D = 0.1
-    v = resolved.verdicts(default, tier)
+    v = tiers.verdicts(default, tier)
     b = v.set_index("claim").loc["b"]
     assert b["default Wo <= 3"] == "unresolved" and b["resolved Wo <= 3"] == "supported" and b.changed
-    assert "b (unresolved -> supported" in resolved.changed_sentence(v)
+    assert "b (unresolved -> supported" in tiers.changed_sentence(v)
 
 
 def test_cost_scales_with_cells_and_expected_beats():
@@ -154,7 +157,7 @@ def test_a_regime_split_leaves_the_other_regimes_figures_out_of_a_claim():
     rows = [{"D": D, "Wo": Wo, "stiffness": 1.0, "N": 128, "mean_u_star": 0.1, "error_u_star": 0.01,
              "backflow_fraction": 0.3, "variant": "base"} for D in (10.0, 100.0) for Wo in (0.1, 1.0, 10.0)]
     df = pd.DataFrame(rows)
-    from analysis import claims
+    from analysis.verdicts import claims
     g = lambda t: claims.evaluate(t).set_index("claim").loc["g-remains"]
     assert g(df).verdict == "supported"
     low = g(df[df.Wo <= 3])

@@ -3,7 +3,9 @@ the error, a disagreement beyond the statistical errors marked reproducible = 0,
 import pandas as pd
 import pytest
 
-from analysis import claims, resolved
+from analysis.verdicts import claims
+
+from analysis.tier import estimate as resolved
 
 
 def run(D, Wo, N, u, stat=0.004):
@@ -12,7 +14,7 @@ def run(D, Wo, N, u, stat=0.004):
             "backflow_fraction": 0.1, "variant": "base"}
 
 
-LEVELS = {128: 0.149, 256: 0.100, 512: 0.094}          # D = 100, Wo = 3 (the levels, with a settled top)
+LEVELS = {128: 0.149, 256: 0.100, 512: 0.094}          # D = 100, Wo = 3 (measured levels, with a settled top)
 OTHERS = {0.1: -0.006, 1.0: -0.044, 10.0: -0.044}
 
 

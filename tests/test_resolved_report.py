@@ -1,4 +1,4 @@
-"""The resolved tier's report section (analysis/resolved_report.py): the points an open claim hinges on, the runs
+"""The resolved tier's report section (analysis/verdicts/tier_report.py): the points an open claim hinges on, the runs
 that would decide it and their cost from the tier's own run configs, the Wo >= 10 estimate, the fitted-box check
 and the cost table."""
 import math
@@ -7,8 +7,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import cost, resolved, resolved_report as rr, tier
-from analysis.study import resolve_study
+from analysis.study import cost
+
+from analysis.tier import estimate as resolved
+
+from analysis.verdicts import tiers
+from analysis.verdicts import tier_report as rr
+
+from analysis.study import tier_runs as tier
+from analysis.study.plan import resolve_study
 
 BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
         "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}},
@@ -30,7 +37,7 @@ DEFAULT = TIER.assign(N=128, error_u_star=1.0)
 
 
 def verdicts():
-    return resolved.verdicts(DEFAULT, TIER)
+    return tiers.verdicts(DEFAULT, TIER)
 
 
 def test_points_are_the_ones_left_within_errors():
@@ -40,7 +47,7 @@ def test_points_are_the_ones_left_within_errors():
     assert rr._points(v, "a-signed") == [b(10.0, 3.0), b(100.0, 3.0)]       # Wo = 0.8 is decided: left out
     assert rr._points(v, "b") == [b(0.1, 3.0), b(100.0, 3.0)]
     assert rr._points(v, "c-signed") == [b(100.0, 0.8), b(100.0, 3.0)]     # the peak and the open Wo
-    assert resolved.covers(v.set_index("claim").loc["a-signed", "resolved_comparisons"])
+    assert tiers.covers(v.set_index("claim").loc["a-signed", "resolved_comparisons"])
     assert not v.set_index("claim").loc["e", "covered"]                    # no hf column: read no run
 
 
@@ -72,7 +79,7 @@ def test_deciding_runs_are_the_next_rung_priced_with_the_tiers_run_config():
 
 def test_nothing_to_decide_when_every_claim_is_decided_or_not_covered():
     decided = tier_rows({(0.1, 0.8): 0.0, (10.0, 0.8): 0.0, (100.0, 0.8): 0.2}, 0.001)
-    v = resolved.verdicts(decided.assign(error_u_star=1.0), decided)
+    v = tiers.verdicts(decided.assign(error_u_star=1.0), decided)
     assert rr.deciding_runs(v, decided, resolve_study(BASE)).empty
 
 

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from analysis.stability import attempt, largest_stable_dt
+from analysis.verification.stability import attempt, largest_stable_dt
 
 BASE = {"scene": {"type": "racetrack", "D": 100.0, "womersley": 1.0}, "grid": {"n": 64},
         "time": {"t_end": 0.02}, "output": {"every": 10}}

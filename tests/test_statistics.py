@@ -6,9 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.errors import attach, case_errors, resolution_error
-from analysis.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
-from analysis.beats import batch_means, t975
+from analysis.verification.errors import attach, case_errors, resolution_error
+from analysis.runs.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
+from analysis.runs.beats import batch_means, t975
 
 
 def ar1(rng, n, phi, mu=0.3):
@@ -100,8 +100,8 @@ def test_attach_errors_and_reproducibility():
 def test_the_finest_convergence_data_replace_the_n_path():
     """With the opt-in N = 512 table, a case's error comes from 128/256/512 (here converging at order 2 towards
     0.13: error of N = 128 = its distance to the Richardson limit), the dt path and other cases unchanged."""
-    from analysis.convergence import richardson
-    from analysis.errors import with_fine
+    from analysis.verification.convergence import richardson
+    from analysis.verification.errors import with_fine
     means = [0.13 - 0.016, 0.13 - 0.004, 0.13 - 0.001]
     p, lim = richardson(means)
     fine = pd.DataFrame({"case": "D=100, Wo=1", "level": [128, 256, 512], "N": [128, 256, 512],

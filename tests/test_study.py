@@ -2,7 +2,7 @@
 import pytest
 import yaml
 
-from analysis.study import resolve_study
+from analysis.study.plan import resolve_study
 from conftest import ROOT
 from solver.config import ConfigError
 

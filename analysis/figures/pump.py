@@ -1,13 +1,13 @@
 """The pump itself, drawn from runs that stored markers and fields over their last beat (`pictures:` in the
 study config): the paper's electro-dynamic schematic from data (tube, muscles coloured by activation, the FHN
 potential along the tube, the section flux) and the flow at the same phases (vorticity and velocity). One row
-per run, one column per phase of analysis.phases."""
+per run, one column per phase of analysis.runs.phases."""
 import numpy as np
 import xarray as xr
 
+from analysis.runs.phases import NAMES, choose
 from solver import picture
 
-from ..phases import NAMES, choose
 from .style import plt, save, subplots
 
 

@@ -6,7 +6,8 @@ import math
 
 import xarray as xr
 
-from ..beats import scalars, summary
+from analysis.runs.beats import scalars, summary
+
 from .style import FLAGGED, TSTAR, USTAR, save, subplots
 
 NAMES = {"scene_D": "D", "scene_womersley": "Wo"}
@@ -78,7 +79,7 @@ def window_text(t0, t1, chosen):
 
 def load(paths):
     """U*(t) of each run with its attributes and, for a solver run (it carries its `config`), the beat
-    statistics of analysis.beats."""
+    statistics of analysis.runs.beats."""
     out = []
     for p in paths:
         with xr.open_dataset(p) as ds:

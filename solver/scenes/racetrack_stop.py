@@ -1,5 +1,5 @@
 """The racetrack's stop rule (stop at the end of a beat once the beat-averaged U* repeats) and its beat-start
-recorder. Only what the stop rule needs lives here; every statistic of a finished run is in analysis/beats.py."""
+recorder. Only what the stop rule needs lives here; every statistic of a finished run is in analysis/runs/beats.py."""
 import math
 
 import numpy as np

@@ -117,7 +117,7 @@ def test_smoke_table_and_figures(smoke):
 
 def test_smoke_changed_statistic_reruns_the_reduction_not_the_simulations(smoke):
     """The statistics live in analysis/ and the reducing rules take that code as input: an edit of
-    analysis/beats.py (a line appended; Snakemake compares checksums, so a touch alone is no edit) plans the
+    analysis/runs/beats.py (a line appended; Snakemake compares checksums, so a touch alone is no edit) plans the
     reduction and what follows, and no simulation. The file is restored byte for byte."""
     beats = os.path.join(ROOT, "analysis", "beats.py")
     st = os.stat(beats)

@@ -6,11 +6,12 @@ import sys
 import pandas as pd
 from snakemake.utils import Paramspace
 
-from analysis import tier
-from analysis.cost import estimate_seconds, memory_mb, request_minutes
-from analysis.grid import fmt, run_config, sweep_table, variant_table
-from analysis.stability import rubber_band
-from analysis.study import default_n, resolve_study
+from analysis.study import tier_runs as tier
+from analysis.study.cost import estimate_seconds, memory_mb, request_minutes
+from analysis.study.grid import fmt, run_config, sweep_table, variant_table
+from analysis.verification.stability import rubber_band
+from analysis.study.grid import default_n
+from analysis.study.plan import resolve_study
 from solver.schema import ConfigError
 
 
@@ -35,7 +36,8 @@ VARIANT_RUNS = [f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness
 # The statistics of a run live in analysis/, computed from its NetCDF: the rules that compute them list that
 # code as input, so a changed statistic re-runs the reduction and never a simulation.
 STATS_CODE = [os.path.join(workflow.basedir, "analysis", f)
-              for f in ("beats.py", "reduce.py", "errors.py", "waveform.py", "convergence.py")]
+              for f in ("runs/beats.py", "tables/reduce.py", "verification/errors.py", "runs/waveform.py",
+                        "verification/convergence.py")]
 FLOAT = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 FIGFMT = ["png", "pdf"]
 
@@ -95,7 +97,7 @@ def conv_config(wc):
                                                  **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
 
 
-# The resolved tier's run configs (resolved.smk): analysis/tier.py builds them.
+# The resolved tier's run configs (resolved.smk): analysis/study/tier_runs.py builds them.
 def tier_point(wc):
     return (wc.variant, float(wc.D), float(wc.Wo), float(wc.stiffness))
 

@@ -1,8 +1,8 @@
 # The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, each run to
-# the study's own periodic-state rule, a grid-convergence estimate per point (analysis/resolved.py), the claims
+# the study's own periodic-state rule, a grid-convergence estimate per point (analysis/tier/estimate.py), the claims
 # decided from them beside the default tier. The rung at the default N in the study's box is the default
-# study's own run (analysis/tier.py: one simulation, one file).
-from analysis import tier
+# study's own run (analysis/study/tier_runs.py: one simulation, one file).
+from analysis.study import tier_runs as tier
 
 RES = config["resolved"]
 RES_LEVELS = tier.levels(RES)
@@ -96,7 +96,8 @@ rule resolved_table:
         default="results/tables/mean_velocity.csv",
         convergence="results/tables/convergence.csv",
         code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f)
-                           for f in ("resolved.py", "resolved_report.py", "claims.py", "gci.py", "tier.py")],
+                           for f in ("tier/estimate.py", "verdicts/tier_report.py", "verdicts/tiers.py", "verdicts/claims.py",
+                                     "verification/gci.py", "study/tier_runs.py")],
     output:
         table="results/tables/resolved.csv",
         section="results/resolved.md",

@@ -1,8 +1,8 @@
 """Snakemake adapter: convergence runs -> work-precision tables and figures (racetrack and FHN cable)."""
 import logging
 
-from analysis.convergence import fhn_table, table
 from analysis.figures import work_precision
+from analysis.verification.convergence import fhn_table, table
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 p = snakemake.params

@@ -4,7 +4,7 @@ import logging
 import os
 import re
 
-from analysis.convergence import table
+from analysis.verification.convergence import table
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 entries = []

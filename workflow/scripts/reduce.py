@@ -1,7 +1,7 @@
 """Snakemake adapter: run NetCDFs -> results/tables/mean_velocity.csv and combined.nc."""
 import logging
 
-from analysis.reduce import reduce
+from analysis.tables.reduce import reduce
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 conv = list(snakemake.input.convergence)

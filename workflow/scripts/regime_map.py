@@ -1,8 +1,9 @@
 """Snakemake adapter: the map's runs -> tables, transition brackets, figures and its report section."""
 import logging
 
-from analysis import electro_map, regime_map
+from analysis.cable import electro_map
 from analysis.figures import regime_map as fig
+from analysis.tables import regime_map
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 out = snakemake.output

@@ -2,7 +2,7 @@
 import logging
 import os
 
-from analysis.report import write
+from analysis.verdicts.report import write
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 ver = {os.path.splitext(os.path.basename(p))[0]: p for p in [*snakemake.input.verification,

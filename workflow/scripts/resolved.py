@@ -7,10 +7,12 @@ import logging
 import pandas as pd
 import xarray as xr
 
-from analysis import errors, resolved, resolved_report
-from analysis.beats import summary
 from analysis.figures import mean_ustar
-from analysis.reduce import run_row
+from analysis.runs.beats import summary
+from analysis.tables.reduce import run_row
+from analysis.tier import estimate as resolved
+from analysis.verdicts import tier_report as resolved_report
+from analysis.verification import errors
 
 
 def rows_of(paths, points=None, **extra):

@@ -2,8 +2,8 @@
 import logging
 import sys
 
-from solver.logs import setup_logging
 from solver.config import resolve
+from solver.logs import setup_logging
 from solver.run import run
 
 setup_logging(snakemake.log[0], console=False)

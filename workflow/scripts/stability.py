@@ -2,7 +2,7 @@
 import json
 import logging
 
-from analysis.stability import attempt, largest_stable_dt
+from analysis.verification.stability import attempt, largest_stable_dt
 from solver.logs import setup_logging
 
 setup_logging(snakemake.log[0], console=False)

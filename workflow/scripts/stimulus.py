@@ -1,7 +1,7 @@
 """Snakemake adapter: stimulus thresholds per D -> results/tables/stimulus.csv."""
 import logging
 
-from analysis.stimulus import table
+from analysis.cable.stimulus import table
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 scene = {k: v for k, v in snakemake.params.scene.items() if k in ("fhn",)}

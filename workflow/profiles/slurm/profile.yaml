@@ -17,6 +17,6 @@ default-resources:
 group-components:
   - "simulate=4"
   - "stability=20"
-# the run rules' runtime and mem_mb come from the cost model (analysis/cost.py) in the rules themselves
+# the run rules' runtime and mem_mb come from the cost model (analysis/study/cost.py) in the rules themselves
 set-resources:
   reduce: {runtime: 20, mem_mb: 8000}

@@ -3,13 +3,12 @@ that one system validates the study and every run, fills every default and write
 
 `resolve_study(raw)` returns the config with every default filled, or raises ConfigError naming each bad key;
 then every sweep point's solver config is resolved once (a bad solver key fails before any job runs)."""
-from solver.config import COMMON, resolve
+from analysis.study import tier_runs as tier
+from analysis.study.grid import AXES, run_config, sweep_table, variant_table
+from analysis.tier.estimate import TIER_MAX_WO
+from analysis.verification.gci import LADDER_TOLERANCE
+from solver.config import resolve
 from solver.schema import ConfigError, Spec, validate_tree
-
-from .grid import AXES, run_config, sweep_table, variant_table
-from . import tier
-from .gci import LADDER_TOLERANCE
-from .resolved import TIER_MAX_WO
 
 POSITIVE = {"lo": 0, "lo_open": True}
 D_MAP = [0.1, 0.178, 0.316, 0.562, 1.0, 1.78, 3.16, 5.62, 10.0, 17.8, 31.6, 56.2, 100.0, 178.0, 316.0, 562.0, 1000.0]
@@ -245,8 +244,3 @@ def point_errors(cfg, limit=10):
         except ConfigError as e:
             bad.append(f"point D={r.D}, Wo={r.Wo}, stiffness={r.stiffness} ({r.variant}): " + "; ".join(e.errors))
     return bad[:limit]
-
-
-def default_n(cfg):
-    """The default grid size of the study: base grid.n, else the solver's default."""
-    return int(cfg["base"].get("grid", {}).get("n", COMMON["grid"]["n"].default))

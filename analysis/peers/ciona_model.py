@@ -1,5 +1,5 @@
 """The Ciona model of Waldrop & Miller's C program (lwaldrop/pericardium, `electro_heart_tube_peri_ciona.c`,
-commit ec1e435) as numbers, and heartpump's keys that mirror it at a grid size N (issue 27).
+commit ec1e435) as numbers, and heartpump's keys that mirror it at a grid size N.
 
 Facts read from the C source (none of its code is used): SI units, a square periodic box of side 0.015 m on an
 M = N grid (its own N = 512), collocated velocities, the cosine kernel, Lagrangian spacing ds = L/(2N) on every

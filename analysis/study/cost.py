@@ -16,12 +16,11 @@ import math
 
 import numpy as np
 
+from analysis.study.grid import deep_merge
 from solver.config import COMMON
 from solver.grid import y_cells
 from solver.scenes import SCENES
 from solver.schema import defaults
-
-from .grid import deep_merge
 
 SECONDS_PER_BEAT = {64: 0.99, 128: 4.04, 256: 33.09, 512: 706.58}
 REQUEST_MARGIN = 3.0          # runtime request = margin × estimate (+ MIN_REQUEST_MIN)

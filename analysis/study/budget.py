@@ -1,10 +1,10 @@
 """What a target costs before anything runs: the estimated core-hours of any Snakemake target and config.
 
-    python -m analysis.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending]
+    python -m analysis.study.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending]
 
 Snakemake plans the target (a dry run in an empty working directory: the whole target as from a clean clone;
 --pending: what is left to run in the current directory),
-every racetrack run job carries the cost model's estimate as its resource `est_core_s` (analysis/cost.py: the
+every racetrack run job carries the cost model's estimate as its resource `est_core_s` (analysis/study/cost.py: the
 measured seconds per beat at its N, scaled by its cells, × the beats it is expected to take), and this sums
 them. Other jobs (tables, figures, FHN cables, stability probes) are counted with their runtime request as an
 upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound."""
@@ -179,7 +179,7 @@ def main(argv=None):
     try:
         plans = {t: plan(t, a.configfile, a.pending) for t in a.targets}
     except UnreadablePlan as e:
-        raise SystemExit(f"analysis.budget: {e}") from None
+        raise SystemExit(f"analysis.study.budget: {e}") from None
     print(pd.DataFrame([summarise(t, j, a.cores, a.configfile) for t, j in plans.items()]).to_markdown(index=False))
     if a.measured:
         for t, jobs in plans.items():

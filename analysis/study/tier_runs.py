@@ -12,7 +12,15 @@ latest (a run that reaches it unperiodic is marked by its periodic_tolerance_met
 The same point, N and config from a perturbed initial wall is the point's second realisation (`replicates`:
 the `fine` points at their finest level). The square-box check (`square_points`) runs study points at the
 default N in the square box, against the default study's file in the fitted box."""
-from .grid import RESOLVED, fmt, run_config, sweep_table, variant_set, REPLICATE
+from analysis.study.grid import (
+    REPLICATE,
+    RESOLVED,
+    default_n,
+    fmt,
+    run_config,
+    sweep_table,
+    variant_set,
+)
 
 BASE = "base"
 
@@ -55,7 +63,6 @@ def _box(cfg):
 
 def is_default_run(cfg, n):
     """The rung at the study's default N in the study's own box is the default study's run itself."""
-    from .study import default_n
     return int(n) == default_n(cfg) and cfg["resolved"]["height"] == _box(cfg)
 
 
@@ -108,7 +115,6 @@ def square_config(cfg, D, Wo):
 
 
 def square_path(cfg, D, Wo):
-    from .study import default_n
     return f"results/resolved/square/D~{fmt(D)}_Wo~{fmt(Wo)}_n~{default_n(cfg)}.nc"
 
 

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import errors
-from .report import md_table
-from .reduce import run_row
+from analysis.tables.markdown import md_table
+from analysis.tables.reduce import run_row
+from analysis.verification import errors
 
 SHARP_SHARE = 0.5      # a jump is "sharp" if one neighbouring pair differs beyond both errors and carries at
                        # least this share of the curve's whole range over D

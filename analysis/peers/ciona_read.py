@@ -1,5 +1,5 @@
-"""Readers of the two codes' output for analysis/ciona_compare.py (issue 27): one `Frames` per code, in one
-tube frame, so that every measure (analysis/ciona_measures.py) is one function applied identically to both.
+"""Readers of the two codes' output for analysis/peers/ciona_compare.py: one `Frames` per code, in one
+tube frame, so that every measure (analysis/peers/ciona_measures.py) is one function applied identically to both.
 
 Tube frame: `a` along the straights, `c` across them; the flexible straight is the one at small c, the rigid
 (top) straight the one at large c, the activation wave runs +a along the flexible straight (−a along the top).
@@ -16,7 +16,7 @@ import re
 
 import numpy as np
 
-from . import ciona_model as cm
+from analysis.peers import ciona_model as cm
 
 C_FILES = {"velv": "velv_valveless_test", "markers": "markers_valveless_test"}
 

@@ -2,7 +2,7 @@
 its own levels, and the paper's claims decided from those values beside the default tier's.
 
 The per-point rule (`estimate`): the grid-convergence index of Roache, by the procedure of Celik et al. 2008
-(`analysis/gci.py`: the observed order from the finest three levels; Fs = 1.25 when they are monotone and the
+(`analysis/verification/gci.py`: the observed order from the finest three levels; Fs = 1.25 when they are monotone and the
 order is plausible, Fs = 3 at the formal order otherwise, or with two levels; *validated* only when a fourth,
 coarser level's estimate has the finest level inside its band). The resolved value is the finest level; its
 error is
@@ -11,7 +11,7 @@ error is
                    (+ the spread of the finest level's two realisations, where it has two)
 
 The dt error is the point's nearest convergence case's dt-path error at the default N (the convergence study's
-`dt` path: `analysis.errors.dt_error`), an upper bound at the finer levels, whose auto dt is smaller. The
+`dt` path: `analysis.verification.errors.dt_error`), an upper bound at the finer levels, whose auto dt is smaller. The
 statistical error of a level is its periodicity residual (periodic runs) or its batch-means half-width. Where the
 finest level has a second realisation (`resolved.replicate`: the `fine` points, from a perturbed initial wall),
 their spread is added, and a point whose two realisations disagree beyond their statistical errors is marked
@@ -21,18 +21,15 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import claims
-from .gci import FS_THREE, gci
+from analysis.verification.gci import FS_THREE, gci
 
 GCI_VALIDATED, GCI_THREE, GCI_OTHER = "GCI validated", "GCI, not validated", "GCI, Fs 3"
 TIER_MAX_WO, CHAOTIC_MIN_WO = 3.0, 10.0     # the periodic regime the tier refines (resolved.Wo <= this), the chaotic one
-REGIMES = {f"Wo <= {TIER_MAX_WO:g}": lambda t: t[t.Wo <= TIER_MAX_WO + 1e-9],
-           f"Wo >= {CHAOTIC_MIN_WO:g}": lambda t: t[t.Wo >= CHAOTIC_MIN_WO - 1e-9]}
 
 
 def estimate(ns, means, stat_errors=0.0, dt_error=0.0):
     """Resolved value of one point from its levels (grid sizes `ns`, their mean U*, their statistical errors:
-    one per level, or one number for all): the `analysis.gci.gci` dict plus branch (GCI_VALIDATED: Fs 1.25 and
+    one per level, or one number for all): the `analysis.verification.gci.gci` dict plus branch (GCI_VALIDATED: Fs 1.25 and
     a level it did not use confirmed it; GCI_THREE: Fs 1.25, nothing left to confirm it; GCI_OTHER: Fs 3),
     resolution_error (the GCI band), dt_error, stat_error (the levels used) and error (their sum)."""
     order = np.argsort(np.asarray(ns, float))
@@ -51,7 +48,7 @@ def realisations(fine, replicate):
     config from a perturbed initial wall, or None). Returns replicate_mean_u_star, replicate_stat_error_u_star,
     spread_u_star (|difference|, added to the point's error) and reproducible: 1 if the two intervals (mean ±
     statistical error) overlap, 0 if not (the point is not periodic at that N: its claims stay open), -1 with
-    one realisation, as the default tier marks its Wo >= 10 points (analysis/errors.py)."""
+    one realisation, as the default tier marks its Wo >= 10 points (analysis/verification/errors.py)."""
     if replicate is None:
         return {"replicate_mean_u_star": math.nan, "replicate_stat_error_u_star": math.nan,
                 "spread_u_star": 0.0, "reproducible": -1}
@@ -64,7 +61,7 @@ def realisations(fine, replicate):
 
 
 def table(rows, replicates=(), dt_errors=None):
-    """rows: one per run of the tier (analysis.reduce.run_row dicts, with N); replicates: rows of second
+    """rows: one per run of the tier (analysis.tables.reduce.run_row dicts, with N); replicates: rows of second
     realisations (same point and N, perturbed initial wall). Returns one row per point: the finest level's row
     (its waveform measures) with mean_u_star / error_u_star replaced by the resolved value, plus levels,
     level_means, level_stat_errors, branch, order, resolution_error, cells_across_tube of the finest level,
@@ -97,68 +94,3 @@ def table(rows, replicates=(), dt_errors=None):
 def third_beat_mean(beat_means):
     """The mean U* of a run's third beat: where the former tier (3 fixed beats, the last one's mean) stopped."""
     return float(beat_means[2]) if len(beat_means) >= 3 else math.nan
-
-
-def default_verdicts(default):
-    """Per claim: the default table's verdict on all rows and per regime (columns claim, default, default
-    <regime>, and _d <regime>, its deciding numbers)."""
-    base = claims.evaluate(default)[["claim", "verdict"]].rename(columns={"verdict": "default"})
-    for name, sel in REGIMES.items():
-        v = claims.evaluate(sel(default))[["claim", "verdict", "deciding"]]
-        base = base.merge(v.rename(columns={"verdict": f"default {name}", "deciding": f"_d {name}"}), on="claim")
-    return base
-
-
-def verdicts(default, resolved):
-    """Per claim: the verdict at the default tier (all Wo and per regime) and at the resolved tier (per regime
-    it covers), with the resolved tier's deciding numbers. Columns: claim, default, default Wo <= 3,
-    default Wo >= 10, resolved Wo <= 3, resolved_deciding, changed."""
-    base = default_verdicts(default)
-    res = claims.evaluate(REGIMES["Wo <= 3"](resolved))
-    base = base.merge(res[["claim", "verdict", "deciding", "comparisons"]].rename(
-        columns={"verdict": "resolved Wo <= 3", "deciding": "resolved_deciding",
-                 "comparisons": "resolved_comparisons"}), on="claim")
-    base["covered"] = [covers(c) for c in base.resolved_comparisons]
-    covered = base.covered
-    base["changed"] = covered & (base["default Wo <= 3"] != base["resolved Wo <= 3"])
-    return base
-
-
-def covers(comparisons):
-    """Whether a claim's comparisons (claims.evaluate) read any run of the table."""
-    return any(c["points"] for c in comparisons)
-
-
-def open_points(comparisons):
-    """The points (variant, D, Wo, stiffness) of the comparisons left open: where more resolution could
-    decide the claim."""
-    return sorted({(p["variant"], p["D"], p["Wo"], p["stiffness"]) for c in comparisons
-                   if c["outcome"] == claims.OPEN for p in c["points"]})
-
-
-def changed_sentence(v):
-    """One computed sentence: which Wo <= 3 verdicts the resolved tier changed, and the numbers why."""
-    ch = v[v.changed]
-    cov = v[v.covered]
-    if not len(cov):
-        return "The resolved tier covers none of the claims."
-    if not len(ch):
-        return (f"At Wo <= 3 the resolved tier changes none of the {len(cov)} verdicts it can test "
-                f"({', '.join(cov.claim)}).")
-    parts = [f"{r.claim} ({r['default Wo <= 3']} -> {r['resolved Wo <= 3']}: {r.resolved_deciding})"
-             for _, r in ch.iterrows()]
-    return (f"At Wo <= 3 the resolved tier changes {len(ch)} of the {len(cov)} verdicts it can test: "
-            + "; ".join(parts) + ".")
-
-
-def moved(default, resolved):
-    """Per point of the tier: default-tier mean ± error against the resolved value ± error, and whether the two
-    intervals overlap (a point whose default value the resolution moved beyond both errors: overlap 0)."""
-    d = default.assign(variant=default.get("variant", "base"))
-    keys = ["variant", "D", "Wo", "stiffness"]
-    m = resolved.merge(d[keys + ["mean_u_star", "error_u_star"]], on=keys, how="left", suffixes=("", "_default"))
-    gap = (m.mean_u_star - m.mean_u_star_default).abs()
-    m["overlap"] = np.where(m.error_u_star_default.notna(),
-                            (gap <= m.error_u_star + m.error_u_star_default).astype(int), -1)
-    m["sign_known"] = (m.mean_u_star.abs() > m.error_u_star).astype(int)
-    return m

@@ -1,4 +1,4 @@
-"""The measures of analysis/ciona_compare.py (issue 27), each one function applied identically to the C
+"""The measures of analysis/peers/ciona_compare.py, each one function applied identically to the C
 program's and heartpump's frames (analysis/ciona_read.Frames: tube frame a along, c across; vectorised over
 frames and points, no loop over grid points).
 

@@ -1,16 +1,16 @@
-"""Side by side with Waldrop & Miller's C program (issue 27): the same measures of its Ciona run and of
+"""Side by side with Waldrop & Miller's C program: the same measures of its Ciona run and of
 heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N.
 
-    python -m analysis.ciona_compare --c-dir DIR --n N (--heartpump-run RUN.nc | --run-heartpump) --out OUTDIR
+    python -m analysis.peers.ciona_compare --c-dir DIR --n N (--heartpump-run RUN.nc | --run-heartpump) --out OUTDIR
                                      [--beats 2]
-    python -m analysis.ciona_compare mirror --n N [--beats 2] --out mirror_nN.yaml   # the raw solver config
-    python -m analysis.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
+    python -m analysis.peers.ciona_compare mirror --n N [--beats 2] --out mirror_nN.yaml   # the raw solver config
+    python -m analysis.peers.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
 
 Writes OUTDIR/ciona_compare_n{N}.md (one row per quantity, both codes side by side), .json (every scalar and
 the U*(t), occlusion and area series of both), ciona_ustar_n{N}.csv and ciona_overlay_n{N}.png (U*(t) of both).
 `combine` puts several N into one table with the gap heartpump − C per N. Bad input (a missing file, a C
 directory whose grid is not --n, a run without fields or markers) exits 2 naming it. The measures:
-analysis/ciona_measures.py; the readers and the coordinate conventions: analysis/ciona_read.py."""
+analysis/peers/ciona_measures.py; the readers and the coordinate conventions: analysis/peers/ciona_read.py."""
 import argparse
 import json
 import math
@@ -19,9 +19,9 @@ import sys
 
 import numpy as np
 
-from . import ciona_model as cm
-from .ciona_measures import measures
-from .ciona_read import BadInput, read_c, read_heartpump
+from analysis.peers import ciona_model as cm
+from analysis.peers.ciona_measures import measures
+from analysis.peers.ciona_read import BadInput, read_c, read_heartpump
 
 FRAME_STEPS = cm.STEPS_PER_BEAT // 50          # the C's frame interval with the orchestrated edit: T/50
 # (label, key, index into a per-beat list or None, format)
@@ -78,7 +78,7 @@ def table(n, c, hp, beats):
         lines.append(f"| RMS of U*(t) heartpump − C at the C's frame times (frames ≤ {dt_steps:.0f} steps apart) "
                      f"| | | {rms:.4f} |")
     lines += ["", "U* = U/(d f) through the top straight's mid cross-section (bilinear, "
-              "analysis/ciona_measures.py), positive in the wave's direction; the same function for both codes. "
+              "analysis/peers/ciona_measures.py), positive in the wave's direction; the same function for both codes. "
               "The C writes no FHN potential: its FHN rows are —."]
     for m in (c, hp):
         for note in (m or {}).get("notes", []):
@@ -171,7 +171,7 @@ def combine(paths, out=None):
 
 
 def parser():
-    p = argparse.ArgumentParser(prog="python -m analysis.ciona_compare", description=__doc__.split("\n\n")[0],
+    p = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--c-dir", help="the C program's run directory (velv_valveless_test, markers_valveless_test, "
                    "time.log of /usr/bin/time -v)")
@@ -188,13 +188,13 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         if argv[:1] == ["combine"]:
-            q = argparse.ArgumentParser(prog="python -m analysis.ciona_compare combine")
+            q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare combine")
             q.add_argument("json", nargs="+")
             q.add_argument("--out")
             a = q.parse_args(argv[1:])
             return combine(a.json, a.out)
         if argv[:1] == ["mirror"]:
-            q = argparse.ArgumentParser(prog="python -m analysis.ciona_compare mirror")
+            q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare mirror")
             q.add_argument("--n", type=int, required=True)
             q.add_argument("--beats", type=float, default=2.0)
             q.add_argument("--out", required=True)

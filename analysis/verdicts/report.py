@@ -5,7 +5,8 @@ import os
 import numpy as np
 import pandas as pd
 
-from . import claims
+from analysis.tables.markdown import md_table
+from analysis.verdicts import claims
 
 FIGURE_RULES = {
     "fhn_waves": ("fig_fhn_waves", "FHN travelling waves for each D (fhn_cable runs: no fluid, no structure)."),
@@ -17,7 +18,7 @@ FIGURE_RULES = {
     "work_precision_fhn": ("convergence_table", "FHN cable alone: front-speed error against wall time."),
     "stability": ("stability_table", "Largest stable fixed dt (bisection) against stiffness, with dt auto."),
     "pump_schematic": ("fig_pump", "The paper's electro-dynamic schematic from data: the flexible section at four "
-                                   "phases of the last beat chosen from the pulse position (analysis/phases.py), "
+                                   "phases of the last beat chosen from the pulse position (analysis/runs/phases.py), "
                                    "muscles coloured by activation, the FHN potential along the tube (above each panel)."),
     "pump_flow": ("fig_pump", "Vorticity and velocity at the same phases, cropped to the flexible section."),
 }
@@ -29,11 +30,6 @@ def _rule(name):
     if name.startswith("ustar_diff"):
         return "fig_ustar_diff", f"U*(t) at the top cross-section, {name.split('_')[-1]}, lines for D."
     return FIGURE_RULES[name]
-
-
-def md_table(df, cols, floatfmt=".4g"):
-    """The columns of `df` that exist, as a markdown table."""
-    return df[[c for c in cols if c in df]].to_markdown(index=False, floatfmt=floatfmt)
 
 
 def _lead(g):
@@ -231,7 +227,7 @@ def stimulus(df, stim_csv=None):
 
 def claims_section(df):
     return ["## The paper's claims, decided from the data", "",
-            "Each claim is a rule on the table (`analysis/claims.py`): supported or contradicted when the "
+            "Each claim is a rule on the table (`analysis/verdicts/claims.py`): supported or contradicted when the "
             "difference exceeds the combined errors (resolution + statistical), unresolved otherwise.", "",
             claims.markdown(df), ""]
 

@@ -1,9 +1,11 @@
 """Sweep grids: named sweeps -> one deduplicated table of run points; per-point solver configs (of a study
-config resolved by analysis.study.resolve_study: every default filled)."""
+config resolved by analysis.study.plan.resolve_study: every default filled)."""
 import copy
 import itertools
 
 import pandas as pd
+
+from solver.config import COMMON
 
 AXES = ("D", "Wo", "stiffness")
 SCENE_KEY = {"D": "D", "Wo": "womersley", "stiffness": "stiffness"}
@@ -92,3 +94,8 @@ def picture_set(config, point, variant="base"):
         return {}
     return {"output.markers": True, "output.markers_every": p["every"], "output.fields": list(p["fields"]),
             "output.fields_every": p["every"], "output.keep_last": p["keep_last"]}
+
+
+def default_n(cfg):
+    """The default grid size of the study: base grid.n, else the solver's default."""
+    return int(cfg["base"].get("grid", {}).get("n", COMMON["grid"]["n"].default))

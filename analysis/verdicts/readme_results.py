@@ -1,11 +1,11 @@
 """Quote the study's results into README.md: the block between the `results:begin` and `results:end` markers is
 replaced by the mean-U* tables with their errors (from results/tables/mean_velocity.csv and, after `snakemake
 resolved`, results/tables/resolved.csv), the claims' verdicts evaluated afresh from those tables
-(analysis/claims.py; results/report.md must agree with them, else it is stale and nothing is written), the
+(analysis/verdicts/claims.py; results/report.md must agree with them, else it is stale and nothing is written), the
 commit the quoted runs were made with, and key lines of the report. Nothing in the block is typed by hand: every
 number and every word about the study (beats, box, commit) comes from the tables.
 
-    python -m analysis.readme_results [--readme README.md] [--results results]"""
+    python -m analysis.verdicts.readme_results [--readme README.md] [--results results]"""
 import argparse
 import os
 import re
@@ -13,11 +13,11 @@ import re
 import numpy as np
 import pandas as pd
 
-from . import claims, resolved as tier
-from .report import replicated_sentence
-from .resolved_report import tiers_table
+from analysis.verdicts import claims, tiers
+from analysis.verdicts.report import replicated_sentence
+from analysis.verdicts.tier_report import tiers_table
 
-BEGIN, END = "<!-- results:begin (python -m analysis.readme_results) -->", "<!-- results:end -->"
+BEGIN, END = "<!-- results:begin (python -m analysis.verdicts.readme_results) -->", "<!-- results:end -->"
 
 
 def subsection(report, title):
@@ -108,7 +108,7 @@ def block(df, report, resolved=None):
            f"periodicity residual of a periodic one); {legend}:", "", mean_table(df), ""]
     stale(section(report, "The paper's claims, decided from the data"), claims.markdown(df), "claims")
     if resolved is not None and len(resolved):
-        v = tier.verdicts(df, resolved)
+        v = tiers.verdicts(df, resolved)
         table = tiers_table(v)
         stale(subsection(report, "The claims at both tiers"), table, "claims at both tiers")
         ladders = sorted({str(x) for x in resolved.levels}, key=len)
@@ -118,13 +118,13 @@ def block(df, report, resolved=None):
                 f"{box_text(resolved)}; the report's section *The resolved tier* gives the rule): resolved mean U* "
                 f"± error{'; ' + mark if mark else ''}:", "",
                 mean_table(resolved, min_rows=1), "",
-                "The paper's claims at both tiers (`analysis/claims.py` on each table; the full rules and deciding "
-                "numbers are in `results/report.md`):", "", table, "", tier.changed_sentence(v), ""]
+                "The paper's claims at both tiers (`analysis/verdicts/claims.py` on each table; the full rules and deciding "
+                "numbers are in `results/report.md`):", "", table, "", tiers.changed_sentence(v), ""]
     else:
-        out += ["The paper's claims as computed by `analysis/claims.py`, on all rows and per regime (the rules "
+        out += ["The paper's claims as computed by `analysis/verdicts/claims.py`, on all rows and per regime (the rules "
                 "and deciding numbers: report section *The paper's claims, decided from the data*; no resolved "
                 "tier in these results):", "",
-                tier.default_verdicts(df).filter(regex="^(claim|default)").to_markdown(index=False), ""]
+                tiers.default_verdicts(df).filter(regex="^(claim|default)").to_markdown(index=False), ""]
     regime = section(report, "Where the bifurcation is (`snakemake regime_map`)")
     if regime:
         keep = [l for l in regime.splitlines() if l.startswith("- Wo") or l.startswith("D_reach")]

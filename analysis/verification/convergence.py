@@ -8,9 +8,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from analysis.runs.beats import summary
 from solver.fhn import Cable, FHNParams, auto_dx
-
-from .beats import summary
 
 PHASES = 400
 MAX_ORDER = 4.0      # an observed order above this (or <= 0) is not trusted for Richardson extrapolation

@@ -6,9 +6,14 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from . import errors
-from .beats import summary
-from .waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
+from analysis.runs.beats import summary
+from analysis.runs.waveform import (
+    backflow_fraction,
+    count_peaks,
+    hf_power_fraction,
+    phase_average,
+)
+from analysis.verification import errors
 
 PHASES = 100
 HARMONIC = 5

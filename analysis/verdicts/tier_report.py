@@ -1,10 +1,10 @@
 """results/resolved.md: the resolved tier's report section, every number computed from its runs and tables.
 
 `markdown(default, table, runs, study, square=None)`: default = the default tier's mean_velocity table, table =
-analysis.resolved.table, runs = one row per tier run (analysis.reduce.run_row, with `_raw`, its config, and
+analysis.tier.estimate.table, runs = one row per tier run (analysis.tables.reduce.run_row, with `_raw`, its config, and
 `three_beat_mean`, its third beat's mean U*, where it has one), study = the resolved study config
-(analysis.study.resolve_study; its `resolved:` section is the tier's), square = rows of the square-box runs and
-of their fitted-box counterparts (`box_check`). Every run config it costs is built by analysis.tier.config, as
+(analysis.study.plan.resolve_study; its `resolved:` section is the tier's), square = rows of the square-box runs and
+of their fitted-box counterparts (`box_check`). Every run config it costs is built by analysis.study.tier_runs.config, as
 the workflow builds the tier's runs; which points an open claim hinges on comes from the comparisons
 claims.evaluate returns."""
 import math
@@ -12,8 +12,10 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import cost, resolved, tier
-from .grid import RESOLVED, run_config
+from analysis.study import cost
+from analysis.study import tier_runs as tier
+from analysis.study.grid import RESOLVED, run_config
+from analysis.verdicts import tiers
 from solver.config import resolve
 
 
@@ -23,12 +25,12 @@ def _pm(v, e):
 
 def _points(v, claim):
     """The tier points (variant, D, Wo, stiffness) of a claim's comparisons left open at the tier."""
-    return resolved.open_points(v.loc[v.claim == claim, "resolved_comparisons"].iloc[0])
+    return tiers.open_points(v.loc[v.claim == claim, "resolved_comparisons"].iloc[0])
 
 
 def deciding_runs(v, table, study):
     """Per claim a-d left open at the tier: the points of its open comparisons, the next grid size of each
-    point's ladder and its cost (the tier's run config at that size, analysis.tier.config, priced by the cost
+    point's ladder and its cost (the tier's run config at that size, analysis.study.tier_runs.config, priced by the cost
     model)."""
     rows = []
     for claim in v.claim:
@@ -168,15 +170,15 @@ def cost_table(runs):
 
 
 def tiers_table(v):
-    """The claims at both tiers (resolved.verdicts), as the report and the README block print them."""
+    """The claims at both tiers (tiers.verdicts), as the report and the README block print them."""
     return (v.assign(**{"resolved Wo <= 3": v["resolved Wo <= 3"].where(v.covered, "— (no tier runs)")})
             [["claim", "default", "default Wo <= 3", "default Wo >= 10", "resolved Wo <= 3"]].to_markdown(index=False))
 
 
 def markdown(default, table, runs, study, square=None):
     cfg = study["resolved"]
-    v = resolved.verdicts(default, table)
-    mv = resolved.moved(default, table)
+    v = tiers.verdicts(default, table)
+    mv = tiers.moved(default, table)
     n_fine = sorted(set(table.n_finest))
     dh = [float(runs[runs.N == n].cells_across_tube.median()) for n in cfg["n"]]
     unperiodic = table[table.periodic_tolerance_met < 1]
@@ -188,8 +190,8 @@ def markdown(default, table, runs, study, square=None):
              f"{', '.join(map(str, n_fine))}); box height {cfg['height']} (grid.height). Every run follows the "
              "study's own beat rule (to the periodic state, the same averaging window as the default tier); the "
              "rung at the default N is the default study's own run, the finer rungs stop at time.t_end = "
-             f"{cfg['finer_t_end']:g} at the latest. Resolved value per point (`analysis/resolved.py`, "
-             "`analysis/gci.py`): the finest level ± its grid-convergence index (Celik et al. 2008: Fs 1.25 with "
+             f"{cfg['finer_t_end']:g} at the latest. Resolved value per point (`analysis/tier/estimate.py`, "
+             "`analysis/verification/gci.py`): the finest level ± its grid-convergence index (Celik et al. 2008: Fs 1.25 with "
              "three monotone levels of plausible order, else Fs 3 at the formal order; validated only when a "
              "coarser estimate holds the finest level) + the nearest convergence case's dt error + the statistical "
              "errors of the levels used (+ the spread of two realisations where there are two).", "",
@@ -226,7 +228,7 @@ def markdown(default, table, runs, study, square=None):
                   f"{gap.loc[gap.gap.abs().idxmax(), 'D']:g}, Wo = {gap.loc[gap.gap.abs().idxmax(), 'Wo']:g}): the "
                   "size of what the former tier attributed to resolution but was run length.", ""]
     lines += ["### The claims at both tiers", "",
-              tiers_table(v), "", resolved.changed_sentence(v), "",
+              tiers_table(v), "", tiers.changed_sentence(v), "",
               "Deciding numbers at the resolved tier:", ""]
     lines += [f"- {r.claim}: {r.resolved_deciding}" for r in v[v.covered].itertuples()] + [""]
     dec = deciding_runs(v, table, study)
@@ -234,7 +236,7 @@ def markdown(default, table, runs, study, square=None):
         lines += ["### What would decide the claims still open at Wo <= 3", "",
                   dec.to_markdown(index=False), "",
                   "The points of each claim's comparisons left open (claims.evaluate's comparisons), one rung further, "
-                  "priced by the cost model (`analysis/cost.py`); whether one rung decides depends on the "
+                  "priced by the cost model (`analysis/study/cost.py`); whether one rung decides depends on the "
                   "differences shrinking no faster than the errors.", ""]
     lines += wo10(default, study)
     lines += box_check(square)

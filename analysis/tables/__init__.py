@@ -1,0 +1,1 @@
+"""Runs -> tables: the tidy results table with its error columns, the bifurcation map, markdown rendering."""
