@@ -13,7 +13,7 @@
            T_END long and checkpointing, and threads-2 convergence runs at n = 64
 
 The expected counts (table rows, unchanged runs) are derived from the configs with the workflow's own sweep
-expansion (analysis.grid.sweep_table / variant_table, as workflow/rules/common.smk uses them), so they follow
+expansion (analysis.study.grid.sweep_table / variant_table, as workflow/rules/common.smk uses them), so they follow
 config/smoke.yaml.
 """
 import argparse
@@ -33,7 +33,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 if REPO not in sys.path:
     sys.path.insert(0, REPO)
 
-from analysis.grid import REPLICATE, fmt, run_config, sweep_table, variant_table  # noqa: E402
+from analysis.study.grid import REPLICATE, fmt, run_config, sweep_table, variant_table  # noqa: E402
 
 # names of values that are measured time, not computed results: excluded from the comparison
 TIMING = re.compile(r"wall|seconds|_s$|_s_|per_s|startup|elapsed|runtime|cpu_time|time_s|cost", re.I)
@@ -63,10 +63,10 @@ FAULT_POINT = {"D": 100.0, "Wo": 1.0, "stiffness": 1.0}
 
 def load_config(path):
     """A study config as the workflow sees it: the YAML with every default filled in, the way
-    workflow/rules/common.smk does it (analysis.study.resolve_study; the JSON schema where that is absent)."""
+    workflow/rules/common.smk does it (analysis.study.plan.resolve_study; the JSON schema where that is absent)."""
     cfg = yaml.safe_load(open(path))
     try:
-        from analysis.study import resolve_study
+        from analysis.study.plan import resolve_study
     except ImportError:
         resolve_study = None
     if resolve_study is not None:
@@ -109,7 +109,7 @@ def study_runs(config):
 
 
 def expected_table_rows(config):
-    """Rows of results/tables/mean_velocity.csv: one per run except the replicates, which analysis.reduce folds
+    """Rows of results/tables/mean_velocity.csv: one per run except the replicates, which analysis.tables.reduce folds
     into their base rows (columns replicate_*)."""
     return sum(v[0] != REPLICATE for v in study_runs(config).values())
 
