@@ -1,5 +1,8 @@
 # heartpump: Battista & Miller valveless-pumping study. Wiring only; logic lives in workflow/ and analysis/.
-configfile: "config/config.yaml"
+# A study config is a whole study: `--configfile config/X.yaml` replaces the default study, never merges onto it.
+if not workflow.config_settings.configfiles:
+
+    configfile: f"{workflow.basedir}/config/config.yaml"
 
 
 include: "workflow/rules/common.smk"

@@ -1,6 +1,6 @@
 # The Ciona model of Waldrop & Miller's C program (lwaldrop/pericardium, electro_heart_tube_peri_ciona.c) as a
 # study of the same workflow rules, tables and report, in SI units (m, s, kg; per metre of depth):
-#   snakemake --cores 2 -d results_ciona --configfile config/ciona.yaml --replace-workflow-config
+#   snakemake --cores 2 -d results_ciona --configfile config/ciona.yaml
 # The scene is analysis/ciona_model.mirror_scene(512): the C model as the C builds it at its own N = 512 (its
 # stretching constant ks·ds², straight floor(Ltube/ds)·ds, pericardium floor(0.7 d/ds)·ds and FHN spacing
 # 1000/Nact depend on its grid; tests/test_ciona_keys.py checks these numbers against that function). The sweep

@@ -1,5 +1,5 @@
 # CI smoke study: a tiny coarse grid, a fraction of a beat, every rule exercised. Use with
-#   snakemake --cores 2 -d TMPDIR --configfile config/smoke.yaml --replace-workflow-config
+#   snakemake --cores 2 -d TMPDIR --configfile config/smoke.yaml
 base:
   scene:
     type: racetrack

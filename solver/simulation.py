@@ -8,6 +8,9 @@ import time
 import numpy as np
 
 
+# The line a finished run logs; analysis.study.budget reads a job's wall seconds back from it (its 4th field).
+DONE = "%s: done after %d steps (t = %.5g), %.2f s wall (first step %.2f s), %.3f ms/step; stop: %s"
+
 log = logging.getLogger("solver")
 
 
@@ -103,8 +106,7 @@ class Simulation:
         self.steps_run = m.steps - start_steps
         if self.stop_reason is None:
             self.stop_reason = "t_end reached"
-        log.info("%s: done after %d steps (t = %.5g), %.2f s wall (first step %.2f s), %.3f ms/step; stop: %s",
-                 self.label, m.steps, m.t, self.wall, self.first_step_s, 1e3 * self.seconds_per_step,
+        log.info(DONE, self.label, m.steps, m.t, self.wall, self.first_step_s, 1e3 * self.seconds_per_step,
                  self.stop_reason)
         return self
 

@@ -97,3 +97,30 @@ def test_log_span_is_first_to_last_timestamp(tmp_path):
     log.write_text("no stamps here\n")
     with pytest.raises(ValueError, match="not a Snakemake run log"):
         budget.log_span(str(log))
+
+
+def test_the_wall_is_read_from_the_solvers_own_done_line(tmp_path):
+    """The log reader follows the solver's DONE format (not a hand copy of its wording): a line the solver's
+    logger writes is read back, a run that has not finished gives None, and a planted wording the format does
+    not produce is not taken for a finished run."""
+    import logging
+    from solver.simulation import DONE
+    log = tmp_path / "run.log"
+    logger = logging.getLogger("heartpump-test-done")
+    h = logging.FileHandler(log)
+    h.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+    logger.addHandler(h)
+    logger.setLevel(logging.INFO)
+    logger.info("racetrack: step 10/20 (t = 0.5), 41.2 steps/s, ETA 3 s")
+    h.flush()
+    assert budget._log_wall(str(log)) is None                          # still running
+    logger.info(DONE, "racetrack", 5700, 11.0, 1234.56, 2.19, 0.484, "periodic")
+    h.close()
+    logger.removeHandler(h)
+    assert budget._log_wall(str(log)) == 1234.56
+    (tmp_path / "old.log").write_text("INFO racetrack: finished 57 steps, 29.77 s wall\n")
+    assert budget._log_wall(str(tmp_path / "old.log")) is None
+    reworded = "%s: finished (%d steps, t = %.5g) in %.2f s wall; first step %.2f s; %.3f ms/step (%s)"
+    m = budget.done_pattern(reworded).search("INFO ellipse: finished (12 steps, t = 1) in 3.5 s wall; first step "
+                                             "0.1 s; 0.3 ms/step (t_end reached)")
+    assert float(m.group(budget.RUN_WALL_FIELD + 1)) == 3.5

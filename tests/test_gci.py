@@ -65,13 +65,18 @@ def test_validation_rejects_at_the_default_ratio_a_monotone_plausible_sequence()
 
 def test_the_old_order_1_check_could_not_reject_this_one_can():
     """The former tier check (predict the finest level from the two below at order 1, band 1.25 |b - a|)
-    passed every monotone sequence of plausible order; this sequence at ratio 2 passed it and fails here."""
+    passed this sequence; here the coarse three are in the asymptotic range (monotone, p = 1, Fs 1.25) and the
+    finest level falls outside their band, so the band check itself rejects it."""
     ns = [128, 256, 512, 1024]
-    m = [0.0, 0.1, 0.11, 0.118]            # coarse p = 3.3 (implausible): the coarse three validate nothing
+    m = [0.0, 0.1, 0.15, 0.24]
     old_band, old_pred = 1.25 * abs(m[2] - m[1]), m[2] + (m[2] - m[1])
     assert abs(m[3] - old_pred) <= old_band                           # the old check passes it
+    coarse = gci(ns[:3], m[:3])
+    assert coarse["fs"] == FS_THREE and coarse["order"] == pytest.approx(1.0)    # the coarse three qualify
     g = gci(ns, m)
-    assert g["validated"] is False and g["fs"] == FS_OTHER
+    assert g["check_band"] == pytest.approx(1.25 * 0.05 / (2 - 1))   # their band, by hand: 0.0625
+    assert g["check_gap"] == pytest.approx(0.09)                     # |φ₄ − φ₃| > the band
+    assert g["validated"] is False and "outside the band" in g["checks"] and g["fs"] == FS_OTHER
 
 
 @pytest.mark.parametrize("ns", [[128, 180, 256], [64, 90, 128, 180, 256]])

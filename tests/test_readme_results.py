@@ -90,13 +90,17 @@ def test_the_verdicts_in_the_block_are_a_fresh_evaluation_of_the_tables():
     df, tier = default_table(), tier_table()
     text = block(df, report_of(df, tier), tier)
     got = markdown_rows(text[text.index("The paper's claims at both tiers"):], "claim")
-    v = tiers.verdicts(df, tier).set_index("claim")
-    assert set(got) == set(v.index)
-    for c, r in v.iterrows():
-        assert got[c][:3] == [r["default"], r["default Wo <= 3"], r["default Wo >= 10"]], c
-        if r.covered:
-            assert got[c][3] == r["resolved Wo <= 3"], c
-    assert tiers.changed_sentence(tiers.verdicts(df, tier)) in text
+    # against the rule engine on each regime's rows, selected here (not through tiers.verdicts)
+    fresh = {name: claims.evaluate(t).set_index("claim").verdict
+             for name, t in (("all", df), ("low", df[df.Wo <= 3]), ("high", df[df.Wo >= 10]),
+                             ("resolved", tier[tier.Wo <= 3]))}
+    assert set(got) == set(fresh["all"].index)
+    for c, cells in got.items():
+        assert cells[:3] == [fresh["all"][c], fresh["low"][c], fresh["high"][c]], c
+    # and by hand, for the claim these tables are built to decide: D = 100 leads by 0.17 against errors
+    # 0.03 + 0.03 (default, Wo = 0.1 and 1), by 0.115 / 0.126 against 0.01 (tier); Wo = 30 has no error
+    assert got["a-signed"] == ["unresolved", "supported", "unresolved", "supported"]
+    assert fresh["resolved"]["a-signed"] == "supported"
     # without the tier: the claims table of claims.evaluate on the default table
     got = markdown_rows(block(df, report_of(df)), "claim")
     fresh = claims.evaluate(df).set_index("claim")

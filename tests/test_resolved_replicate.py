@@ -29,8 +29,10 @@ def test_one_realisation_leaves_the_point_unchanged():
     t = tier()
     r = t.loc[100.0]
     assert r.reproducible == -1 and r.spread_u_star == 0.0
-    e = resolved.estimate(list(LEVELS), list(LEVELS.values()), 0.004)
-    assert r.error_u_star == pytest.approx(e["error"])
+    # by hand: ε₂₁ = −0.049, ε₃₂ = −0.006, p = ln(0.049/0.006)/ln 2 = 3.03 > 3 (implausible), so Fs = 3 at the
+    # formal order 1: band 3·0.006/(2 − 1) = 0.018, plus the three levels' statistical errors 3·0.004
+    assert r.mean_u_star == pytest.approx(0.094)
+    assert r.error_u_star == pytest.approx(3 * 0.006 / (2 - 1) + 3 * 0.004)
 
 
 def test_agreeing_realisations_widen_the_error_by_their_spread():

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.verification.errors import attach, case_errors, resolution_error
+from analysis.verification.errors import attach, case_errors, dt_errors, resolution_error
 from analysis.runs.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
 from analysis.runs.beats import batch_means, t975
 
@@ -64,15 +64,16 @@ def test_high_frequency_power_share_and_backflow():
 
 def conv_table():
     rows = []
-    for case, means, dt_means in (("D=100, Wo=1", [0.00, 0.12, 0.13], [0.12, 0.125, 0.126]),
-                                  ("D=0.1, Wo=1", [-0.03, -0.04, -0.02], [-0.04, -0.041, -0.041]),
-                                  ("D=100, Wo=10", [None, -0.5, -0.2], [-0.5])):
+    for D, Wo, means, dt_means in ((100.0, 1.0, [0.00, 0.12, 0.13], [0.12, 0.125, 0.126]),
+                                   (0.1, 1.0, [-0.03, -0.04, -0.02], [-0.04, -0.041, -0.041]),
+                                   (100.0, 10.0, [None, -0.5, -0.2], [-0.5])):
+        case = f"D={D:g}, Wo={Wo:g}"
         for N, m in zip((64, 128, 256), means):
             if m is not None:
-                rows.append({"case": case, "path": "N", "level": N, "N": N, "mean_u_star": m,
+                rows.append({"case": case, "D": D, "Wo": Wo, "path": "N", "level": N, "N": N, "mean_u_star": m,
                              "err_mean_vs_richardson": abs(m - means[-1])})
         for lvl, m in zip((1.0, 2.0, 4.0), dt_means):
-            rows.append({"case": case, "path": "dt", "level": lvl, "N": 128, "mean_u_star": m,
+            rows.append({"case": case, "D": D, "Wo": Wo, "path": "dt", "level": lvl, "N": 128, "mean_u_star": m,
                          "err_mean_vs_richardson": abs(m - dt_means[-1])})
     return pd.DataFrame(rows)
 
@@ -85,6 +86,17 @@ def test_resolution_error_uses_the_next_higher_wo_then_the_nearest_d():
     assert resolution_error(0.1, 3.0, cases) == (pytest.approx(0.3), "D=100, Wo=10")  # Wo = 3 bounded by Wo = 10
     e, case = resolution_error(100.0, 30.0, cases)
     assert math.isnan(e) and case.startswith("none")
+
+
+def test_a_case_is_placed_by_its_d_and_wo_columns_not_by_its_label():
+    """The case label is only a name: one that does not spell D and Wo (a variant case, say) is placed by the
+    table's D and Wo columns all the same."""
+    conv = conv_table()
+    conv["case"] = conv.case + " (wide box)"
+    cases = case_errors(conv, 128).set_index("case")
+    assert cases.loc["D=100, Wo=1 (wide box)", ["D", "Wo"]].tolist() == [100.0, 1.0]
+    assert cases.loc["D=100, Wo=1 (wide box)", "error"] == pytest.approx(0.01 + 0.006)
+    assert dt_errors(conv).set_index("case").loc["D=0.1, Wo=1 (wide box)", "error"] == pytest.approx(0.001)
 
 
 def test_attach_errors_and_reproducibility():
@@ -104,7 +116,7 @@ def test_the_finest_convergence_data_replace_the_n_path():
     from analysis.verification.errors import with_fine
     means = [0.13 - 0.016, 0.13 - 0.004, 0.13 - 0.001]
     p, lim = richardson(means)
-    fine = pd.DataFrame({"case": "D=100, Wo=1", "level": [128, 256, 512], "N": [128, 256, 512],
+    fine = pd.DataFrame({"case": "D=100, Wo=1", "D": 100.0, "Wo": 1.0, "level": [128, 256, 512], "N": [128, 256, 512],
                          "mean_u_star": means, "err_mean_vs_richardson": [abs(m - lim) for m in means]})
     cases = case_errors(with_fine(conv_table(), fine), 128)
     assert p == pytest.approx(2.0) and lim == pytest.approx(0.13)

@@ -19,15 +19,17 @@ from collections import Counter
 
 import pandas as pd
 
+from solver.simulation import DONE
+
 JOB = re.compile(r"^\s*rule (\w+):\s*$")
 RESOURCES = re.compile(r"^\s*resources: (.*)$")
 PATHS = re.compile(r"^\s*(benchmark|log): (.*)$")   # a job block's benchmark and log paths
-RUN_WALL = re.compile(r"racetrack: done after \d+ steps .*?, ([\d.]+) s wall")
+RUN_WALL_FIELD = 3      # the wall seconds: the 4th field of the solver's DONE line
 STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
 NOTHING = "Nothing to be done"
 
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))   # the repository
 
 
 class UnreadablePlan(ValueError):
@@ -40,7 +42,7 @@ def dry_run(target, configfile=None, pending=False):
     current one (what is left to run here)."""
     configfile = os.path.abspath(configfile or os.path.join(ROOT, "config", "config.yaml"))
     cmd = [sys.executable, "-m", "snakemake", target, "-n", "--cores", "2", "-s", os.path.join(ROOT, "Snakefile"),
-           "--configfile", configfile, "--replace-workflow-config"]
+           "--configfile", configfile]
     with tempfile.TemporaryDirectory() as empty:
         out = subprocess.run(cmd + ([] if pending else ["-d", empty]), capture_output=True, text=True)
     if out.returncode != 0:
@@ -129,10 +131,23 @@ def job_seconds(res, workdir):
     return None
 
 
+def done_pattern(fmt=DONE):
+    """A regex of the solver's printf-style DONE line with every field a group: built from the format string
+    itself, so that a reworded line is still read (a hand-written copy would silently stop matching)."""
+    parts = re.split(r"(%[-+ #0-9.]*[sdfg])", fmt)
+    field = {"s": r"(.*?)", "d": r"([-+]?\d+)"}
+    return re.compile("".join(field.get(x[-1], r"([-+]?[\d.]+(?:[eE][-+]?\d+)?)") if i % 2 else re.escape(x)
+                              for i, x in enumerate(parts)) + "$", re.M)
+
+
+DONE_LINE = done_pattern()
+
+
 def _log_wall(path):
+    """The wall seconds of the solver's DONE line in a job's log; None when the run has not finished."""
     with open(path) as fh:
-        m = RUN_WALL.search(fh.read())
-    return float(m.group(1)) if m else None
+        m = DONE_LINE.search(fh.read())
+    return float(m.group(RUN_WALL_FIELD + 1)) if m else None
 
 
 def measured(jobs, workdir):

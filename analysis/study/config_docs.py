@@ -6,7 +6,7 @@ import sys
 from analysis.study.plan import STUDY
 from solver.config import keys_markdown, walk
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))   # the repository
 HEADER = """# Configuration
 
 A study config (`config/config.yaml`, `config/paper.yaml`, `config/smoke.yaml`, `config/ciona.yaml`) has the

@@ -45,7 +45,8 @@ def richardson(values, ratio=2.0):
 
 
 def table(entries):
-    """entries: dicts with case, path ('N' or 'dt'), level, file. Returns the work-precision table."""
+    """entries: dicts with case (its label), D, Wo, path ('N' or 'dt'), level, file. Returns the
+    work-precision table (one row per run, with the case's D and Wo as columns)."""
     rows = []
     for e in entries:
         (m, ci), wave, wall, n, dt, per_beat, threads, method = last_beat(e["file"])
@@ -61,7 +62,7 @@ def table(entries):
         fine = g.iloc[-1]
         for _, r in g.iterrows():
             l2 = np.linalg.norm(r["_wave"] - fine["_wave"]) / max(np.linalg.norm(fine["_wave"]), 1e-30)
-            out.append({"case": case, "path": path, "level": r["level"], "N": r["N"], "dt": r["dt"],
+            out.append({"case": case, "D": r["D"], "Wo": r["Wo"], "path": path, "level": r["level"], "N": r["N"], "dt": r["dt"],
                         "wall_time_s": r["wall_time_s"], "seconds_per_beat": r["seconds_per_beat"],
                         "threads": r["threads"], "mean_u_star": r["mean_u_star"], "stat_error_u_star": r["stat_error_u_star"],
                         "stat_method": r["stat_method"], "err_mean_vs_finest": abs(r["mean_u_star"] - fine["mean_u_star"]),

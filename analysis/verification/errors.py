@@ -15,7 +15,6 @@ def case_errors(conv, n_default):
     upper bound at 95 %, not the measured difference alone, which may be small by chance)."""
     out = []
     for case, g in conv.groupby("case", sort=False):
-        parts = dict(p.split("=") for p in case.replace(" ", "").split(","))
         n_row = g[(g.path == "N") & (g.N == n_default)]
         dt_row = g[(g.path == "dt") & (g.level == 1.0)]
         if not len(n_row):
@@ -30,7 +29,7 @@ def case_errors(conv, n_default):
             e += math.hypot(float(n_row.stat_error_u_star.iloc[0]), float(ref.stat_error_u_star))
         e += float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else 0.0
         levels = sorted(g[g.path == "N"].N)
-        out.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case, "error": e,
+        out.append({"D": float(g.D.iloc[0]), "Wo": float(g.Wo.iloc[0]), "case": case, "error": e,
                     "levels": "N=" + "/".join(map(str, levels))})
     return pd.DataFrame(out)
 
@@ -44,9 +43,8 @@ def dt_errors(conv):
     limit| of the dt refinement at the default N; NaN without a dt path)."""
     rows = []
     for case, g in conv.groupby("case", sort=False):
-        parts = dict(p.split("=") for p in case.replace(" ", "").split(","))
         dt_row = g[(g.path == "dt") & (g.level == 1.0)]
-        rows.append({"D": float(parts["D"]), "Wo": float(parts["Wo"]), "case": case,
+        rows.append({"D": float(g.D.iloc[0]), "Wo": float(g.Wo.iloc[0]), "case": case,
                      "error": float(dt_row.err_mean_vs_richardson.iloc[0]) if len(dt_row) else math.nan})
     return pd.DataFrame(rows)
 

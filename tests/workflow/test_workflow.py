@@ -1,6 +1,8 @@
 """The Snakemake workflow: lint, dry runs (default, paper, Ciona, SLURM profile) and a real smoke study."""
 import json
 import os
+import re
+import shlex
 import subprocess
 import sys
 import time
@@ -23,17 +25,47 @@ def test_lint_clean():
     assert p.returncode == 0, p.stdout + p.stderr
 
 
+def test_snakefmt_clean():
+    """The Snakefile and every rule file as snakefmt (the formatter of snakemake-workflows) writes them."""
+    files = [os.path.join(ROOT, "Snakefile"), os.path.join(ROOT, "workflow", "rules")]
+    p = subprocess.run([sys.executable, "-m", "snakefmt", "--check", *files], capture_output=True, text=True)
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
 @pytest.mark.parametrize("cfg", ["config.yaml", "paper.yaml", "ciona.yaml"])
 def test_dry_run(tmp_path, cfg):
-    p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", cfg),
-            "--replace-workflow-config")
+    p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", cfg))
     assert p.returncode == 0, p.stdout + p.stderr
     assert "rule simulate" in p.stdout and "rule report" in p.stdout
 
 
+def readme_study_commands():
+    """Every `snakemake ... --configfile config/X.yaml` command the README writes, as written."""
+    text = open(os.path.join(ROOT, "README.md")).read()
+    return sorted({m.group(0).strip() for m in re.finditer(r"^snakemake [^#\n]*--configfile config/\S+\.yaml[^#\n]*",
+                                                           text, re.M)})
+
+
+def test_every_study_config_has_a_readme_command():
+    """A study config is a whole study: the README writes the command that runs each one."""
+    named = {re.search(r"config/(\S+\.yaml)", c).group(1) for c in readme_study_commands()}
+    assert named >= {f for f in os.listdir(os.path.join(ROOT, "config")) if f.endswith(".yaml")} - {"config.yaml"}
+
+
+@pytest.mark.parametrize("command", readme_study_commands())
+def test_the_readme_study_commands_plan_their_whole_study(tmp_path, command):
+    """The README's command, exactly as written (plus -n and a scratch working directory), plans its study:
+    `--configfile` alone replaces the default study (no `--replace-workflow-config`: config.yaml is not merged
+    under it, so a study in other units, such as config/ciona.yaml, plans as it stands)."""
+    args = shlex.split(command)[1:]
+    p = smk(*args, "-n", "-d", str(tmp_path))
+    assert p.returncode == 0, command + "\n" + p.stdout[-2000:] + p.stderr[-2000:]
+    assert "rule simulate" in p.stdout
+
+
 def test_dry_run_verification_targets(tmp_path):
-    p = smk("-n", "-d", str(tmp_path), "--configfile", os.path.join(ROOT, "config", "config.yaml"),
-            "--replace-workflow-config", "convergence", "stability")
+    p = smk("convergence", "stability", "-n", "-d", str(tmp_path), "--configfile",
+            os.path.join(ROOT, "config", "config.yaml"))
     assert p.returncode == 0, p.stdout + p.stderr
     assert "convergence_run" in p.stdout and "stability_bisect" in p.stdout
 
@@ -41,7 +73,7 @@ def test_dry_run_verification_targets(tmp_path):
 def test_dry_run_slurm_profile(tmp_path):
     pytest.importorskip("snakemake_executor_plugin_slurm")
     p = smk("-n", "-d", str(tmp_path), "--workflow-profile", os.path.join(ROOT, "workflow", "profiles", "slurm"),
-            "--configfile", os.path.join(ROOT, "config", "paper.yaml"), "--replace-workflow-config", "--jobs", "200")
+            "--configfile", os.path.join(ROOT, "config", "paper.yaml"), "--jobs", "200")
     assert p.returncode == 0, p.stdout + p.stderr
 
 
@@ -49,7 +81,7 @@ def test_bad_sweep_config_refused(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
                    "sweeps: {s: {D: [0.1], Wo: [-1.0], stiffness: [1.0]}}\n")
-    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad), "--replace-workflow-config")
+    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad))
     assert p.returncode == 2
     assert "sweeps.s.Wo" in (p.stdout + p.stderr)
 
@@ -72,15 +104,14 @@ def test_bad_resolved_tier_refused_with_exit_2(tmp_path, resolved, key):
     bad.write_text("base: {scene: {type: racetrack}, grid: {n: 64}}\n"
                    "sweeps: {s: {D: [0.1], Wo: [1.0], stiffness: [1.0]}}\n"
                    f"resolved: {resolved}\n")
-    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad), "--replace-workflow-config")
+    p = smk("-n", "-d", str(tmp_path), "--configfile", str(bad))
     assert p.returncode == 2 and key in p.stderr, p.stdout + p.stderr
 
 
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     d = tmp_path_factory.mktemp("smoke")
-    p = smk("--cores", "2", "-d", str(d), "--configfile", os.path.join(ROOT, "config", "smoke.yaml"),
-            "--replace-workflow-config")
+    p = smk("--cores", "2", "-d", str(d), "--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     return d
 
@@ -119,10 +150,10 @@ def test_smoke_changed_statistic_reruns_the_reduction_not_the_simulations(smoke)
     """The statistics live in analysis/ and the reducing rules take that code as input: an edit of
     analysis/runs/beats.py (a line appended; Snakemake compares checksums, so a touch alone is no edit) plans the
     reduction and what follows, and no simulation. The file is restored byte for byte."""
-    beats = os.path.join(ROOT, "analysis", "beats.py")
+    beats = os.path.join(ROOT, "analysis", "runs", "beats.py")
     st = os.stat(beats)
     original = open(beats, "rb").read()
-    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
     clean = smk("-n", "-d", str(smoke), *cfg)
     assert clean.returncode == 0 and "rule reduce" not in clean.stdout, clean.stdout
     try:
@@ -145,7 +176,7 @@ def test_smoke_movies_target(smoke):
     stored marker frame."""
     import xarray as xr
     from PIL import Image
-    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
     p = smk("movies", "--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     for D in ("100.0", "0.1"):
@@ -160,7 +191,7 @@ def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):
         "stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0]}",
         "stiffness_sweep: {D: [0.1], Wo: [1.0], stiffness: [0.5, 1.0, 2.0]}")
     extra.write_text(text)
-    p = smk("-n", "-d", str(smoke), "--configfile", str(extra), "--replace-workflow-config")
+    p = smk("-n", "-d", str(smoke), "--configfile", str(extra))
     assert p.returncode == 0, p.stderr
     sims = [l for l in p.stdout.splitlines() if l.strip().startswith("rule simulate")]
     assert len(sims) == 1, p.stdout          # only the new stiffness point is simulated
@@ -170,7 +201,7 @@ def test_smoke_adding_a_value_adds_only_new_runs(smoke, tmp_path):
 def test_smoke_regime_map_target_and_its_report_section(smoke):
     """`snakemake regime_map` adds only the map's new points (D = 1, 10 at Wo = 1; D = 100 is shared with the
     sweep), writes its tables, figures and section; the next `snakemake` puts the section into the report."""
-    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
     dry = smk("-n", "regime_map", "-d", str(smoke), *cfg)
     assert dry.returncode == 0, dry.stderr
     sims = [l for l in dry.stdout.splitlines() if l.strip().startswith("rule simulate")]
@@ -206,7 +237,7 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     second copy), a stiffness point of a sweep variant, the fine point's second realisation, the square-box
     check, the per-point table with its GCI terms, the tier section with the claims at both tiers and the
     comparison figure; the next `snakemake` puts the section into the report beside the claims."""
-    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"), "--replace-workflow-config")
+    cfg = ("--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
     p = smk("resolved", "--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     res = smoke / "results"

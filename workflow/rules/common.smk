@@ -22,22 +22,33 @@ def estimated(make_config):
     return lambda wc: estimate_seconds(make_config(wc))
 
 
-try:                                      # every default filled; a bad key (study or solver) fails here
+try:  # every default filled; a bad key (study or solver) fails here
     config.update(resolve_study(config))
-except ConfigError as _bad:               # exit 2 naming every bad key, as the solver's CLI does
+except ConfigError as _bad:  # exit 2 naming every bad key, as the solver's CLI does
     sys.stderr.write("config error:\n  " + "\n  ".join(_bad.errors) + "\n")
     sys.exit(2)
-POINTS = sweep_table(config["sweeps"])   # float columns D, Wo, stiffness, deduplicated
+POINTS = sweep_table(config["sweeps"])  # float columns D, Wo, stiffness, deduplicated
 paramspace = Paramspace(POINTS, filename_params="*")
 RUNS = expand("results/runs/{p}.nc", p=paramspace.instance_patterns)
-VARIANTS = variant_table(config)         # sweeps with `set` and the replicates: results/runs/<variant>/...
-VARIANT_RUNS = [f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"
-                for r in VARIANTS.itertuples()]
+VARIANTS = variant_table(
+    config
+)  # sweeps with `set` and the replicates: results/runs/<variant>/...
+VARIANT_RUNS = [
+    f"results/runs/{r.variant}/D~{fmt(r.D)}_Wo~{fmt(r.Wo)}_stiffness~{fmt(r.stiffness)}.nc"
+    for r in VARIANTS.itertuples()
+]
 # The statistics of a run live in analysis/, computed from its NetCDF: the rules that compute them list that
 # code as input, so a changed statistic re-runs the reduction and never a simulation.
-STATS_CODE = [os.path.join(workflow.basedir, "analysis", f)
-              for f in ("runs/beats.py", "tables/reduce.py", "verification/errors.py", "runs/waveform.py",
-                        "verification/convergence.py")]
+STATS_CODE = [
+    os.path.join(workflow.basedir, "analysis", f)
+    for f in (
+        "runs/beats.py",
+        "tables/reduce.py",
+        "verification/errors.py",
+        "runs/waveform.py",
+        "verification/convergence.py",
+    )
+]
 FLOAT = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 FIGFMT = ["png", "pdf"]
 
@@ -66,11 +77,15 @@ def figure_files(name):
 
 
 FIG = config["figures"]
-PICTURE_RUNS = [run_path(D, config["pictures"]["Wo"], 1.0) for D in config["pictures"]["D"]]
-FIGURE_NAMES = (["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
-                + (["pump_schematic", "pump_flow"] if PICTURE_RUNS else [])
-                + [f"ustar_time_D~{fmt(D)}" for D in FIG["ustar_time_D"]]
-                + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG["ustar_diff_Wo"]])
+PICTURE_RUNS = [
+    run_path(D, config["pictures"]["Wo"], 1.0) for D in config["pictures"]["D"]
+]
+FIGURE_NAMES = (
+    ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
+    + (["pump_schematic", "pump_flow"] if PICTURE_RUNS else [])
+    + [f"ustar_time_D~{fmt(D)}" for D in FIG["ustar_time_D"]]
+    + [f"ustar_diff_Wo~{fmt(Wo)}" for Wo in FIG["ustar_diff_Wo"]]
+)
 FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
 
 
@@ -83,9 +98,15 @@ def conv_case(conv, case, n_default):
     """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n,
     dt_factors, beats and statistics replace the global ones)."""
     beats = float(case["beats"] or conv["beats"])
-    levels = sorted({(int(n), fmt(1.0)) for n in case["n"] or conv["n"]}
-                    | {(n_default, fmt(f)) for f in case["dt_factors"] or conv["dt_factors"]})
-    keys = {"time.t_end": beats, "scene.beats.min": int(math.ceil(beats)), "scene.beats.average": 1}
+    levels = sorted(
+        {(int(n), fmt(1.0)) for n in case["n"] or conv["n"]}
+        | {(n_default, fmt(f)) for f in case["dt_factors"] or conv["dt_factors"]}
+    )
+    keys = {
+        "time.t_end": beats,
+        "scene.beats.min": int(math.ceil(beats)),
+        "scene.beats.average": 1,
+    }
     if case["statistics"]:
         keys["scene.beats.statistics"] = case["statistics"]
     return {"levels": levels, "keys": keys, "beats": beats}
@@ -93,8 +114,17 @@ def conv_case(conv, case, n_default):
 
 def conv_config(wc):
     """Solver config of a convergence run (CONV_CASES: verify.smk)."""
-    return run_config(config, wc.D, wc.Wo, 1.0, {"grid.n": int(wc.n), "time.dt_scale": float(wc.dts),
-                                                 **CONV_CASES[(wc.D, wc.Wo)]["keys"]})
+    return run_config(
+        config,
+        wc.D,
+        wc.Wo,
+        1.0,
+        {
+            "grid.n": int(wc.n),
+            "time.dt_scale": float(wc.dts),
+            **CONV_CASES[(wc.D, wc.Wo)]["keys"],
+        },
+    )
 
 
 # The resolved tier's run configs (resolved.smk): analysis/study/tier_runs.py builds them.

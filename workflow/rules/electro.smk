@@ -6,14 +6,14 @@ rule stimulus_table:
         "results/tables/stimulus.csv",
     log:
         "results/logs/stimulus.log",
-    params:
-        D=config["stimulus"]["D"],
-        scene=config["base"].get("scene", {}),
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=1000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        D=config["stimulus"]["D"],
+        scene=config["base"].get("scene", {}),
     script:
         "../scripts/stimulus.py"

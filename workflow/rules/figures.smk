@@ -8,14 +8,14 @@ rule fig_fhn_waves:
         figure_files("fhn_waves"),
     log:
         "results/logs/figures/fhn_waves.log",
-    params:
-        figure="fhn_waves",
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="fhn_waves",
     script:
         "../scripts/figure.py"
 
@@ -25,15 +25,15 @@ rule fig_geometry:
         figure_files("geometry"),
     log:
         "results/logs/figures/geometry.log",
-    params:
-        figure="geometry",
-        solver=run_config(config, 100.0, 1.0, 1.0),
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="geometry",
+        solver=run_config(config, 100.0, 1.0, 1.0),
     script:
         "../scripts/figure.py"
 
@@ -45,16 +45,16 @@ rule fig_ustar_time:
         figure_files("ustar_time_D~{D}"),
     log:
         "results/logs/figures/ustar_time_D~{D}.log",
-    params:
-        figure="ustar_time",
-        beats=FIG["beats_shown"],
-        inset_beat=FIG["inset_beat"],
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="ustar_time",
+        beats=FIG["beats_shown"],
+        inset_beat=FIG["inset_beat"],
     script:
         "../scripts/figure.py"
 
@@ -66,16 +66,16 @@ rule fig_ustar_diff:
         figure_files("ustar_diff_Wo~{Wo}"),
     log:
         "results/logs/figures/ustar_diff_Wo~{Wo}.log",
-    params:
-        figure="ustar_diff",
-        beats=FIG["beats_shown"],
-        inset_beat=FIG["inset_beat"],
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="ustar_diff",
+        beats=FIG["beats_shown"],
+        inset_beat=FIG["inset_beat"],
     script:
         "../scripts/figure.py"
 
@@ -89,15 +89,15 @@ rule fig_mean_ustar:
         "results/logs/figures/mean_ustar_vs_{axis}.log",
     wildcard_constraints:
         axis="stiffness|wo",
-    params:
-        figure="mean_ustar",
-        stiffness_Wo=FIG["stiffness_Wo"],
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="mean_ustar",
+        stiffness_Wo=FIG["stiffness_Wo"],
     script:
         "../scripts/figure.py"
 
@@ -110,22 +110,25 @@ rule fig_pump:
         flow=figure_files("pump_flow"),
     log:
         "results/logs/figures/pump.log",
-    params:
-        figure="pump",
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figure="pump",
     script:
         "../scripts/figure.py"
 
 
 rule movies:
     input:
-        expand("results/movies/{run}.{ext}", run=[os.path.basename(p)[:-3] for p in PICTURE_RUNS],
-               ext=config["pictures"]["movie_format"]),
+        expand(
+            "results/movies/{run}.{ext}",
+            run=[os.path.basename(p)[:-3] for p in PICTURE_RUNS],
+            ext=config["pictures"]["movie_format"],
+        ),
 
 
 rule movie:
@@ -138,12 +141,12 @@ rule movie:
     wildcard_constraints:
         ext="gif|mp4",
         run=r"D~[^/]+",
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=30,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
     shell:
         "python -m solver movie {input} --out {output} > {log} 2>&1"
 
@@ -161,14 +164,14 @@ rule report:
         "results/report.md",
     log:
         "results/logs/report.log",
-    params:
-        figures=FIGURE_NAMES,
-        config=config,
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        figures=FIGURE_NAMES,
+        config=config,
     script:
         "../scripts/report.py"

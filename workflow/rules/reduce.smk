@@ -13,13 +13,13 @@ rule reduce:
         nc="results/tables/combined.nc",
     log:
         "results/logs/reduce.log",
-    params:
-        n_default=N_DEFAULT,
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        n_default=N_DEFAULT,
     script:
         "../scripts/reduce.py"

@@ -1,9 +1,17 @@
 # The bifurcation map (`snakemake regime_map`): its own target, sharing run files with the sweeps.
 REGIME = config["regime_map"]
-REGIME_RUNS = sorted({run_path(D, Wo, REGIME["stiffness"]) for D in REGIME["D"] for Wo in REGIME["Wo"]})
-REGIME_OUT = ["results/tables/regime_map.csv", "results/tables/regime_transitions.csv",
-              "results/tables/regime_electro.csv", "results/regime_map.md",
-              *figure_files("regime_map_lines"), *figure_files("regime_map_grid"), *figure_files("regime_map_electro")]
+REGIME_RUNS = sorted(
+    {run_path(D, Wo, REGIME["stiffness"]) for D in REGIME["D"] for Wo in REGIME["Wo"]}
+)
+REGIME_OUT = [
+    "results/tables/regime_map.csv",
+    "results/tables/regime_transitions.csv",
+    "results/tables/regime_electro.csv",
+    "results/regime_map.md",
+    *figure_files("regime_map_lines"),
+    *figure_files("regime_map_grid"),
+    *figure_files("regime_map_electro"),
+]
 
 
 rule regime_map:
@@ -21,14 +29,14 @@ rule regime_map_table:
         REGIME_OUT,
     log:
         "results/logs/regime_map.log",
-    params:
-        n_default=N_DEFAULT,
-        electro_D=REGIME["electro_D"],
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=30,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        n_default=N_DEFAULT,
+        electro_D=REGIME["electro_D"],
     script:
         "../scripts/regime_map.py"

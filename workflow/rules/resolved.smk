@@ -6,11 +6,21 @@ from analysis.study import tier_runs as tier
 
 RES = config["resolved"]
 RES_LEVELS = tier.levels(RES)
-RES_RUNS = {tier.path(config, p, n): list(p) for p, ns in RES_LEVELS.items() for n in ns}
-RES_REPLICATES = {tier.replicate_path(p, n): list(p) for p, n in tier.replicates(RES).items()}
+RES_RUNS = {
+    tier.path(config, p, n): list(p) for p, ns in RES_LEVELS.items() for n in ns
+}
+RES_REPLICATES = {
+    tier.replicate_path(p, n): list(p) for p, n in tier.replicates(RES).items()
+}
 # study points at the default N in the square box: the fitted box is checked against them at equal N
-RES_SQUARE = {tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)}
-RES_OUT = ["results/tables/resolved.csv", "results/resolved.md", *figure_files("mean_ustar_vs_wo_resolved")]
+RES_SQUARE = {
+    tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)
+}
+RES_OUT = [
+    "results/tables/resolved.csv",
+    "results/resolved.md",
+    *figure_files("mean_ustar_vs_wo_resolved"),
+]
 
 
 rule resolved:
@@ -27,16 +37,16 @@ rule resolved_run:
         "results/benchmarks/resolved/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
-    params:
-        solver=tier_run_config,
-    threads: RES["threads"]
     priority: estimated(tier_run_config)
+    conda:
+        "../envs/heartpump.yaml"
+    threads: RES["threads"]
     resources:
         runtime=lambda wc: request_minutes(tier_run_config(wc)),
         est_core_s=estimated(tier_run_config),
         mem_mb=lambda wc: memory_mb(tier_run_config(wc)),
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        solver=tier_run_config,
     script:
         "../scripts/simulate.py"
 
@@ -50,16 +60,16 @@ rule resolved_replicate_run:
         "results/benchmarks/resolved/replicate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
-    params:
-        solver=tier_replicate_config,
-    threads: RES["threads"]
     priority: estimated(tier_replicate_config)
+    conda:
+        "../envs/heartpump.yaml"
+    threads: RES["threads"]
     resources:
         runtime=lambda wc: request_minutes(tier_replicate_config(wc)),
         est_core_s=estimated(tier_replicate_config),
         mem_mb=lambda wc: memory_mb(tier_replicate_config(wc)),
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        solver=tier_replicate_config,
     script:
         "../scripts/simulate.py"
 
@@ -73,16 +83,16 @@ rule resolved_square_run:
         "results/benchmarks/resolved/square/D~{D}_Wo~{Wo}_n~{n}.tsv"
     wildcard_constraints:
         n=r"\d+",
-    params:
-        solver=tier_square_config,
-    threads: RES["threads"]
     priority: estimated(tier_square_config)
+    conda:
+        "../envs/heartpump.yaml"
+    threads: RES["threads"]
     resources:
         runtime=lambda wc: request_minutes(tier_square_config(wc)),
         est_core_s=estimated(tier_square_config),
         mem_mb=lambda wc: memory_mb(tier_square_config(wc)),
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        solver=tier_square_config,
     script:
         "../scripts/simulate.py"
 
@@ -95,24 +105,33 @@ rule resolved_table:
         fitted=[run_path(D, Wo, 1.0) for D, Wo in RES_SQUARE.values()],
         default="results/tables/mean_velocity.csv",
         convergence="results/tables/convergence.csv",
-        code=STATS_CODE + [os.path.join(workflow.basedir, "analysis", f)
-                           for f in ("tier/estimate.py", "verdicts/tier_report.py", "verdicts/tiers.py", "verdicts/claims.py",
-                                     "verification/gci.py", "study/tier_runs.py")],
+        code=STATS_CODE
+        + [
+            os.path.join(workflow.basedir, "analysis", f)
+            for f in (
+                "tier/estimate.py",
+                "verdicts/tier_report.py",
+                "verdicts/tiers.py",
+                "verdicts/claims.py",
+                "verification/gci.py",
+                "study/tier_runs.py",
+            )
+        ],
     output:
         table="results/tables/resolved.csv",
         section="results/resolved.md",
         figure=figure_files("mean_ustar_vs_wo_resolved"),
     log:
         "results/logs/resolved/table.log",
-    params:
-        config=RES,
-        points=RES_RUNS,
-        replicate_points=RES_REPLICATES,
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        config=RES,
+        points=RES_RUNS,
+        replicate_points=RES_REPLICATES,
     script:
         "../scripts/resolved.py"

@@ -8,18 +8,20 @@ rule simulate:
         f"results/logs/simulate/{paramspace.wildcard_pattern}.log",
     benchmark:
         f"results/benchmarks/simulate/{paramspace.wildcard_pattern}.tsv"
-    params:
-        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
-    threads: 1
     priority: estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness))
-    resources:
-        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness)),
-        est_core_s=estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness)),
-        mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness)),
     group:
         "simulate"
     conda:
         "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=lambda wc: request_minutes(
+            run_config(config, wc.D, wc.Wo, wc.stiffness)
+        ),
+        est_core_s=estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness)),
+        mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness)),
+    params:
+        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness),
     script:
         "../scripts/simulate.py"
 
@@ -31,18 +33,28 @@ rule simulate_variant:
         "results/logs/simulate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}.log",
     benchmark:
         "results/benchmarks/simulate/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}.tsv"
-    params:
-        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant),
-    threads: 1
     priority: estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant))
-    resources:
-        runtime=lambda wc: request_minutes(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
-        est_core_s=estimated(lambda wc: run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
-        mem_mb=lambda wc: memory_mb(run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)),
     group:
         "simulate"
     conda:
         "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=lambda wc: request_minutes(
+            run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)
+        ),
+        est_core_s=estimated(
+            lambda wc: run_config(
+                config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant
+            )
+        ),
+        mem_mb=lambda wc: memory_mb(
+            run_config(config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant)
+        ),
+    params:
+        solver=lambda wc: run_config(
+            config, wc.D, wc.Wo, wc.stiffness, variant=wc.variant
+        ),
     script:
         "../scripts/simulate.py"
 
@@ -52,15 +64,17 @@ rule fhn_cable:
         "results/fhn/D~{D}.nc",
     log:
         "results/logs/fhn/D~{D}.log",
-    params:
-        solver=lambda wc: {"scene": {"type": "fhn_cable", "D": float(wc.D)},
-                           "time": {"t_end": float(config["fhn_waves"]["beats"])},
-                           "output": {"every": 16}},
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=10,
         mem_mb=1000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        solver=lambda wc: {
+            "scene": {"type": "fhn_cable", "D": float(wc.D)},
+            "time": {"t_end": float(config["fhn_waves"]["beats"])},
+            "output": {"every": 16},
+        },
     script:
         "../scripts/simulate.py"

@@ -3,37 +3,78 @@ CONV = config["convergence"]
 STAB = config["stability"]
 N_DEFAULT = default_n(config)
 CONV_CASE_LIST = CONV["cases"]
-CONV_CASES = {(fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT) for c in CONV_CASE_LIST}
+CONV_CASES = {
+    (fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT) for c in CONV_CASE_LIST
+}
 if len(CONV_CASES) < len(CONV_CASE_LIST):
-    raise ValueError("convergence.cases: two cases with the same (D, Wo); merge them into one")
-CONV_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc" for (D, Wo), c in CONV_CASES.items()
-             for n, s in c["levels"]]
-STAB_CASES = expand("results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
-                    s=[fmt(x) for x in STAB["stiffness"]], Wo=[fmt(x) for x in STAB["Wo"]],
-                    D=[fmt(x) for x in STAB["D"]])
-STAB_BISECT = sorted(set(
-    expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
-           s=[fmt(x) for x in STAB["stiffness"]], Wo=[fmt(x) for x in STAB["Wo"]], sp=fmt(0.5))
-    + expand("results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json", s=fmt(1.0),
-             Wo=[fmt(x) for x in STAB["Wo"]], sp=[fmt(x) for x in STAB["spacing"]])))
+    raise ValueError(
+        "convergence.cases: two cases with the same (D, Wo); merge them into one"
+    )
+CONV_RUNS = [
+    f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{s}.nc"
+    for (D, Wo), c in CONV_CASES.items()
+    for n, s in c["levels"]
+]
+STAB_CASES = expand(
+    "results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
+    s=[fmt(x) for x in STAB["stiffness"]],
+    Wo=[fmt(x) for x in STAB["Wo"]],
+    D=[fmt(x) for x in STAB["D"]],
+)
+STAB_BISECT = sorted(
+    set(
+        expand(
+            "results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
+            s=[fmt(x) for x in STAB["stiffness"]],
+            Wo=[fmt(x) for x in STAB["Wo"]],
+            sp=fmt(0.5),
+        )
+        + expand(
+            "results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
+            s=fmt(1.0),
+            Wo=[fmt(x) for x in STAB["Wo"]],
+            sp=[fmt(x) for x in STAB["spacing"]],
+        )
+    )
+)
 MEMBRANE = STAB["membrane"]
-STAB_MEMBRANE = expand("results/stability/membrane/n~{n}_layout~{layout}.json", n=MEMBRANE["n"],
-                       layout=MEMBRANE["layout"])
+STAB_MEMBRANE = expand(
+    "results/stability/membrane/n~{n}_layout~{layout}.json",
+    n=MEMBRANE["n"],
+    layout=MEMBRANE["layout"],
+)
 
 
-CONV_OUT = ["results/tables/convergence.csv", "results/tables/convergence_fhn.csv",
-            *figure_files("work_precision"), *figure_files("work_precision_fhn")]
-STAB_OUT = ["results/tables/stability.csv", "results/tables/stability_bisection.csv",
-            "results/tables/stability_membrane.csv", *figure_files("stability")]
+CONV_OUT = [
+    "results/tables/convergence.csv",
+    "results/tables/convergence_fhn.csv",
+    *figure_files("work_precision"),
+    *figure_files("work_precision_fhn"),
+]
+STAB_OUT = [
+    "results/tables/stability.csv",
+    "results/tables/stability_bisection.csv",
+    "results/tables/stability_membrane.csv",
+    *figure_files("stability"),
+]
 # the report includes the verification sections when report.verification is true (the default)
-VERIFICATION_FOR_REPORT = CONV_OUT + STAB_OUT if config["report"]["verification"] else []
+VERIFICATION_FOR_REPORT = (
+    CONV_OUT + STAB_OUT if config["report"]["verification"] else []
+)
 
 
 FINE_N = CONV["fine_n"]
 FINE_TABLE = "results/tables/convergence_fine.csv"
-FINE_CASES = [(D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV["fine_max_wo"]]
-FINE_RUNS = [f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc" for D, Wo in FINE_CASES
-             for n in sorted({*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N})]
+FINE_CASES = [
+    (D, Wo) for (D, Wo), c in CONV_CASES.items() if float(Wo) <= CONV["fine_max_wo"]
+]
+FINE_RUNS = [
+    f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{fmt(1.0)}.nc"
+    for D, Wo in FINE_CASES
+    for n in sorted(
+        {*(n for n, s in CONV_CASES[(D, Wo)]["levels"] if float(s) == 1.0), *FINE_N}
+    )
+]
 
 
 rule convergence:
@@ -54,12 +95,12 @@ rule convergence_fine_table:
         FINE_TABLE,
     log:
         "results/logs/convergence/fine_table.log",
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
     script:
         "../scripts/convergence_fine.py"
 
@@ -79,16 +120,16 @@ rule convergence_run:
     wildcard_constraints:
         n=r"\d+",
         dts=FLOAT,
-    params:
-        solver=conv_config,
-    threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
     priority: estimated(conv_config)
+    conda:
+        "../envs/heartpump.yaml"
+    threads: lambda wc: CONV["threads"] if int(wc.n) >= CONV["threads_from_n"] else 1
     resources:
         runtime=lambda wc: request_minutes(conv_config(wc)),
         est_core_s=estimated(conv_config),
         mem_mb=lambda wc: memory_mb(conv_config(wc)),
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        solver=conv_config,
     script:
         "../scripts/simulate.py"
 
@@ -101,17 +142,20 @@ rule convergence_table:
         CONV_OUT,
     log:
         "results/logs/convergence/table.log",
-    params:
-        cases=[{"D": D, "Wo": Wo, "levels": c["levels"]} for (D, Wo), c in CONV_CASES.items()],
-        n_default=N_DEFAULT,
-        fhn_dx=CONV["fhn_dx"],
-        fhn_dt=CONV["fhn_dt"],
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
+    params:
+        cases=[
+            {"D": D, "Wo": Wo, "levels": c["levels"]}
+            for (D, Wo), c in CONV_CASES.items()
+        ],
+        n_default=N_DEFAULT,
+        fhn_dx=CONV["fhn_dx"],
+        fhn_dt=CONV["fhn_dt"],
     script:
         "../scripts/convergence.py"
 
@@ -121,17 +165,22 @@ rule stability_case:
         "results/stability/cases/stiffness~{s}_Wo~{Wo}_D~{D}.json",
     log:
         "results/logs/stability/stiffness~{s}_Wo~{Wo}_D~{D}.log",
-    params:
-        solver=lambda wc: run_config(config, wc.D, wc.Wo, wc.s, {"time.t_end": float(STAB["beats"]),
-                                                                 "scene.beats.min": 1000}),
-    threads: 1
-    resources:
-        runtime=60,
-        mem_mb=2000,
     group:
         "stability"
     conda:
         "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        solver=lambda wc: run_config(
+            config,
+            wc.D,
+            wc.Wo,
+            wc.s,
+            {"time.t_end": float(STAB["beats"]), "scene.beats.min": 1000},
+        ),
     script:
         "../scripts/stability.py"
 
@@ -141,19 +190,24 @@ rule stability_bisect:
         "results/stability/bisect/stiffness~{s}_Wo~{Wo}_spacing~{sp}.json",
     log:
         "results/logs/stability/bisect_stiffness~{s}_Wo~{Wo}_spacing~{sp}.log",
-    params:
-        solver=lambda wc: run_config(config, STAB["bisection_D"], wc.Wo, wc.s,
-                                     {"scene.beats.min": 1000, "scene.spacing": float(wc.sp)}),
-        iterations=STAB["bisection_steps"],
-        t_end=None,
-    threads: 1
-    resources:
-        runtime=60,
-        mem_mb=2000,
     group:
         "stability"
     conda:
         "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        solver=lambda wc: run_config(
+            config,
+            STAB["bisection_D"],
+            wc.Wo,
+            wc.s,
+            {"scene.beats.min": 1000, "scene.spacing": float(wc.sp)},
+        ),
+        iterations=STAB["bisection_steps"],
+        t_end=None,
     script:
         "../scripts/stability.py"
 
@@ -165,18 +219,18 @@ rule stability_membrane:
         "results/logs/stability/membrane_n~{n}_layout~{layout}.log",
     wildcard_constraints:
         n=r"\d+",
-    params:
-        solver=lambda wc: rubber_band(int(wc.n), wc.layout),
-        iterations=STAB["bisection_steps"],
-        t_end=1.5,
-    threads: 1
-    resources:
-        runtime=60,
-        mem_mb=2000,
     group:
         "stability"
     conda:
         "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=60,
+        mem_mb=2000,
+    params:
+        solver=lambda wc: rubber_band(int(wc.n), wc.layout),
+        iterations=STAB["bisection_steps"],
+        t_end=1.5,
     script:
         "../scripts/stability.py"
 
@@ -190,11 +244,11 @@ rule stability_table:
         STAB_OUT,
     log:
         "results/logs/stability/table.log",
+    conda:
+        "../envs/heartpump.yaml"
     threads: 1
     resources:
         runtime=15,
         mem_mb=4000,
-    conda:
-        "../envs/heartpump.yaml"
     script:
         "../scripts/stability_table.py"

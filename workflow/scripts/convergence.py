@@ -13,9 +13,10 @@ for c in p.cases:
         f = f"results/convergence/runs/D~{D}_Wo~{Wo}_n~{n}_dts~{dts}.nc"
         case = f"D={float(D):g}, Wo={float(Wo):g}"
         if float(dts) == 1.0:
-            entries.append({"case": case, "path": "N", "level": n, "file": f})
+            entries.append({"case": case, "D": float(D), "Wo": float(Wo), "path": "N", "level": n, "file": f})
         if n == p.n_default:
-            entries.append({"case": case, "path": "dt", "level": 1.0 / float(dts), "file": f})
+            entries.append({"case": case, "D": float(D), "Wo": float(Wo), "path": "dt", "level": 1.0 / float(dts),
+                            "file": f})
 df = table(entries)
 df.to_csv(snakemake.output[0], index=False)
 fhn = fhn_table([100.0, 1.0], p.fhn_dx, p.fhn_dt)
