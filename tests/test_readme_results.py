@@ -72,7 +72,7 @@ def test_means_flags_and_the_words_about_the_study_come_from_the_tables():
     assert "* not periodic (batch-means interval (batch 6 beats, 5 batches) over 30 beats)" in text
     assert "over 20 beats" not in text and "N = 128, box height 0.5 (grid.height)" in text
     assert "fitted box" not in text
-    assert "1 of 2 replicated points are not reproducible." in text
+    assert "Wo = 30: 1 of 2 are not reproducible." in text
     periodic = df[df.Wo < 30]
     assert "not periodic" not in block(periodic, report_of(periodic))           # no * in the table: no * legend
 
@@ -128,3 +128,13 @@ def test_the_block_names_the_commit_of_the_runs_and_says_when_they_disagree():
     assert (f"The quoted runs disagree on the commit they were made at: `{COMMIT}` (6 rows), "
             "`fedcba9876543210fedcba9876543210fedcba98-dirty` (4 rows).") in text
     assert "not recorded" in block(df.drop(columns="git_commit"), report_of(df))
+
+
+def test_the_replicate_count_stands_with_the_table_it_counts():
+    """The default study's second realisations are counted under the default table (they are its Wo >= 10
+    points), not after the resolved tier's, and the sentence names where they are."""
+    df, tier = default_table(), tier_table()
+    text = block(df, report_of(df, tier), tier)
+    sentence = "Second realisations (from a perturbed wall) of this table's points at Wo = 30: 1 of 2 are not reproducible."
+    assert sentence in text
+    assert text.index(sentence) < text.index("The resolved tier (`snakemake resolved`")

@@ -106,6 +106,8 @@ def block(df, report, resolved=None):
            f"(N = {n}, {box_text(df)}, {len(df)} table rows). Mean U* ± error (resolution error of the nearest "
            "convergence case + its statistical error: the 95 % batch-means half-width of a non-periodic run, the "
            f"periodicity residual of a periodic one); {legend}:", "", mean_table(df), ""]
+    if "reproducible" in df and (df.reproducible >= 0).any():
+        out += [replicated_sentence(df), ""]
     stale(section(report, "The paper's claims, decided from the data"), claims.markdown(df), "claims")
     if resolved is not None and len(resolved):
         v = tiers.verdicts(df, resolved)
@@ -129,8 +131,6 @@ def block(df, report, resolved=None):
     if regime:
         keep = [l for l in regime.splitlines() if l.startswith("- Wo") or l.startswith("D_reach")]
         out += ["The bifurcation map (report section *Where the bifurcation is*, `snakemake regime_map`):", ""] + keep + [""]
-    if "reproducible" in df and (df.reproducible >= 0).any():
-        out += [replicated_sentence(df), ""]
     out += [commit_text([df] + ([resolved] if resolved is not None else [])), "", END]
     return "\n".join(out)
 

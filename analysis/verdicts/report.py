@@ -176,10 +176,13 @@ def statistics(df):
 
 
 def replicated_sentence(df):
-    """How many of the replicated base points (reproducible 0 or 1) are not reproducible."""
+    """How many of the table's replicated base points (reproducible 0 or 1) are not reproducible, naming the
+    Wo values they are at (the points a second realisation was run for)."""
     b = df[df.variant == "base"] if "variant" in df else df
-    return (f"{int((b.reproducible == 0).sum())} of {int((b.reproducible >= 0).sum())} replicated points are not "
-            "reproducible.")
+    rep = b[b.reproducible >= 0]
+    wo = ", ".join(f"{w:g}" for w in sorted(set(rep.Wo)))
+    return (f"Second realisations (from a perturbed wall) of this table's points at Wo = {wo}: "
+            f"{int((rep.reproducible == 0).sum())} of {len(rep)} are not reproducible.")
 
 
 def stimulus(df, stim_csv=None):
