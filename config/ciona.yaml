@@ -42,7 +42,7 @@ base:
   grid: {n: 128, length: 0.015, layout: collocated}   # its square periodic box of 15 mm, collocated velocities
   fluid: {rho: 1025.0, kernel: cosine}
   time: {dt: auto, t_end: 14.440433212996389, checkpoint_every: 120.0}   # at most 8 beats (8/f s)
-  output: {every: 10}
+  output: {every: 10, units: SI}        # SI units in the files (UDUNITS strings, per metre of depth)
 sweeps:
   ciona:
     D: [0.1, 1.0, 10.0, 100.0]

@@ -71,6 +71,10 @@ COMMON = {
         "markers_every": Spec("integer", 1000, "steps between stored marker positions", lo=1),
         "keep_last": Spec("number", 0.0, "time window of stored fields and markers kept at the end of the run (0: "
                           "every sample; racetrack: 1.0 keeps the last beat)", lo=0, units="T"),
+        "units": Spec("string", "nondimensional", "unit system of the config's numbers, written as the NetCDF "
+                      "units: nondimensional = '1' on every variable (the attribute physical_dimension keeps its "
+                      "M, L, T dimension); SI = UDUNITS strings (m, s, kg per metre of depth, e.g. m s-1; "
+                      "config/ciona.yaml)", choices=["nondimensional", "SI"]),
     },
 }
 

@@ -8,7 +8,7 @@ import time
 import xarray as xr
 
 from . import __version__
-from .output import build_dataset, write_atomic
+from .output import apply_units, build_dataset, write_atomic
 from .scenes import SCENES, add_output_recorders
 from .simulation import Checkpoint, Simulation
 from .timestep import choose_dt
@@ -100,4 +100,4 @@ def dataset(scene, sim, cfg):
     ds = build_dataset(sim.recorders, scene.coords, cfg, run_attrs, scene.title)
     for name, (dims, vals, attrs) in scene.static.items():
         ds[name] = xr.Variable(dims, vals, attrs)
-    return ds
+    return apply_units(ds, cfg["output"]["units"])

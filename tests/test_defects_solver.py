@@ -399,9 +399,12 @@ def test_time_coordinates_are_cf_valid_and_decode_quietly(run_cli):
         warnings.simplefilter("error")
         ds = xr.open_dataset(out)               # default decode_times / decode_cf
         ds.load()
-    assert ds.attrs["Conventions"].startswith("CF-")
+    # CF-1.10 but for the clocks (no epoch, so no "<unit> since <date>"): not claimed (solver/README.md)
+    assert ds.attrs["Conventions"] == "heartpump-1" and "CF-1.10 except" in ds.attrs["conventions_note"]
     for name in ("time", "field_time"):
         attrs = ds[name].attrs
-        # CF: standard_name time requires units "<unit> since <epoch>"
-        assert attrs.get("standard_name") != "time" or re.fullmatch(r"\S+ since \S.*", attrs["units"]), attrs
-        assert ds[name].dtype.kind == "f" and "long_name" in attrs and attrs["axis"] == "T"
+        # not a CF time coordinate: CF gives standard_name time and axis T only with units "<unit> since <epoch>"
+        assert "standard_name" not in attrs and "axis" not in attrs and not re.search(r"\bsince\b", attrs["units"])
+        assert ds[name].dtype.kind == "f" and "long_name" in attrs, attrs
+        assert attrs["units"] == "1" and attrs["physical_dimension"] == "T", attrs
+        assert "_FillValue" not in ds[name].encoding           # CF 2.5.1: none on a coordinate

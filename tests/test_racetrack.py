@@ -201,7 +201,8 @@ def test_velocity_fields_and_fhn_potential_both_stored(run_cli):
     ds = xr.open_dataset(out)
     for name, dims in (("velocity_x", ("field_time", "y", "x_face")), ("velocity_y", ("field_time", "y_face", "x"))):
         assert ds[name].dims == dims and ds[name].shape[1:] == (64, 64), name
-        assert np.all(np.isfinite(ds[name].values)) and ds[name].attrs["units"] == "L T-1"
+        assert np.all(np.isfinite(ds[name].values)) and ds[name].attrs["units"] == "1"      # non-dimensional
+        assert ds[name].attrs["physical_dimension"] == "L T-1"
     assert ds.v.dims == ("cable_time", "station") and "FHN" in ds.v.attrs["long_name"]
 
 

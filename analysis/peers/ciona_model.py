@@ -107,4 +107,4 @@ def mirror_config(n, beats, frame_steps):
             "fluid": {"rho": RHO, "mu": MU, "kernel": "cosine"},
             "time": {"dt": lay.dt, "t_end": beats / FREQUENCY},
             "output": {"every": fs // 25 if fs % 25 == 0 else fs, "fields": ["u", "v"], "fields_every": fs,
-                       "markers": True, "markers_every": fs}}
+                       "markers": True, "markers_every": fs, "units": "SI"}}

@@ -14,6 +14,7 @@ from analysis.runs.waveform import (
     phase_average,
 )
 from analysis.verification import errors
+from solver.output import UNITS_NOTE, unit_attrs, write_atomic
 
 PHASES = 100
 HARMONIC = 5
@@ -49,7 +50,7 @@ COLUMNS = {
     "k_m": ("M L-1 T-2", "muscle stiffness k_m used (per unit wall length)"),
     "box_mean_u_star": ("1", "box-mean fluid velocity along the top section (−x) over the averaging window, U* units"),
     "box_mean_u_star_max": ("1", "largest |box-mean velocity| of the run, U* units"),
-    "net_force_max": ("M T-2", "largest |net Lagrangian force| of the run (per unit depth)"),
+    "net_force_max": ("M L T-2", "largest |net Lagrangian force| of the run (per unit depth)"),
     "muscle_impulse_last_beat": ("M T-1", "muscle impulse of the last beat"),
     "peak_v_pacemaker": ("1", "peak activation potential (k_e/k_m)^1/4 of the pacemaker-region muscles"),
     "peak_v_wave": ("1", "peak activation potential (k_e/k_m)^1/4 of the other muscles (propagated wave)"),
@@ -69,6 +70,26 @@ DERIVED = {
     "error_u_star": ("1", "total error of mean U*: resolution_error + stat_error_u_star (NaN: unknown)"),
     "reproducible": ("1", "1: the two realisations' 95 % intervals overlap, 0: they do not, -1: one realisation"),
 }
+
+
+def unit_system(runs):
+    """The unit system the runs were written in (their `unit_system` attribute; files without one are
+    non-dimensional)."""
+    systems = set()
+    for path in runs:
+        with xr.open_dataset(path) as ds:
+            systems.add(ds.attrs.get("unit_system", "nondimensional"))
+    if len(systems) > 1:
+        raise ValueError(f"runs in several unit systems ({', '.join(sorted(systems))}): one table needs one")
+    return systems.pop() if systems else "nondimensional"
+
+
+def column_attrs(formula, long_name, system):
+    """units / long_name of a table column: wall-clock seconds stay "s"; a dimension formula is written in the
+    runs' unit system (solver.output.unit_attrs: "1" and its physical_dimension in a non-dimensional study)."""
+    if formula == "s":
+        return {"units": "s", "long_name": long_name}
+    return unit_attrs({"units": formula, "long_name": long_name}, system)
 
 
 def run_row(path):
@@ -112,9 +133,9 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
     df.to_csv(csv_path, index=False)
     b = df[df.variant == "base"]
-    cols = {**COLUMNS, **DERIVED}
+    system = unit_system(runs)
     ds = xr.Dataset(
-        {k: ("run", b[k].values.astype(float), {"units": u, "long_name": ln}) for k, (u, ln) in cols.items()},
+        {k: ("run", b[k].values.astype(float), column_attrs(u, ln, system)) for k, (u, ln) in {**COLUMNS, **DERIVED}.items()},
         coords={"D": ("run", b.D.values), "Wo": ("run", b.Wo.values), "stiffness": ("run", b.stiffness.values)})
     ds["u_star_last_beat"] = (("run", "phase"), np.array([wave_of[r] for r in b.run]),
                               {"units": "1", "long_name": "U* over the averaging window against beat phase"})
@@ -125,6 +146,7 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     ds["Wo"].attrs = {"units": "1", "long_name": "Womersley number"}
     ds["stiffness"].attrs = {"units": "1", "long_name": "stiffness multiplier"}
     ds.attrs = {"title": "heartpump sweep: per-run metrics on D x Wo x stiffness (base runs; variants in the CSV)",
-                "Conventions": "CF-1.10", "runs": len(b), "N": ",".join(map(str, sorted(set(df.N))))}
-    ds.to_netcdf(nc_path, engine="netcdf4")
+                "Conventions": "CF-1.10", "unit_system": system, "units_note": UNITS_NOTE[system],
+                "runs": len(b), "N": ",".join(map(str, sorted(set(df.N))))}
+    write_atomic(ds, nc_path)
     return df

@@ -3,6 +3,7 @@ build(cfg) -> Scene. A scene builds only the parts it declares."""
 import numpy as np
 
 from . import ellipse, fhn_cable, racetrack, taylor_green
+from ..output import dimension_exponents
 from ..schema import ConfigError
 from ..simulation import Recorder
 from .scene import Scene  # noqa: F401 (re-exported)
@@ -85,13 +86,21 @@ def output_names(scene):
 
 
 def check_output_names(scene):
-    """ConfigError unless every output name is unique and every recorded dimension has a coordinate
-    (otherwise the NetCDF writer would fail after the whole run)."""
+    """ConfigError unless every output name is unique, every recorded dimension has a coordinate and every
+    variable's units are a dimension formula (otherwise the NetCDF writer would fail after the whole run)."""
     errors = [f"output: NetCDF name {name!r} is written by {' and by '.join(who)} (names must be unique)"
               for name, who in output_names(scene).items() if len(who) > 1]
     for r in scene.recorders:
         for name, (dims, _, _) in r.meta.items():
             errors += [f"output: variable {name!r} of recorder {r.dim!r} has dimension {d!r}, which is "
                        "not a scene coordinate" for d in dims if d not in scene.coords]
+    units = {name: u for r in scene.recorders for name, (_, u, _) in r.meta.items()}
+    units.update({name: attrs.get("units") for name, (_, attrs) in scene.coords.items()})
+    units.update({name: attrs.get("units") for name, (_, _, attrs) in scene.static.items()})
+    for name, u in units.items():                # solver/output.py writes them as the run's unit system
+        try:
+            dimension_exponents(u)
+        except ValueError as e:
+            errors.append(f"output: variable {name!r}: {e}")
     if errors:
         raise ConfigError(errors)

@@ -131,13 +131,14 @@ def build(cfg):
                 "reach": right - pm_centre if np.isfinite(right) else 0.0, "front_speed": speed,
                 "v_max": cable.v.max()}
     meta = {"v": (("s",), "1", "FHN membrane potential v"), "w": (("s",), "1", "FHN blocking variable w"),
-            "front": ((), "FHN length", "rightmost position with v > 0.3"),
-            "front_left": ((), "FHN length", "leftmost position with v > 0.3"),
-            "reach": ((), "FHN length", "distance of the right front from the pacemaker centre"),
-            "front_speed": ((), "FHN length / FHN time", "speed of the right front between samples"),
+            "front": ((), "1", "rightmost position with v > 0.3 (FHN length units)"),
+            "front_left": ((), "1", "leftmost position with v > 0.3 (FHN length units)"),
+            "reach": ((), "1", "distance of the right front from the pacemaker centre (FHN length units)"),
+            "front_speed": ((), "1", "speed of the right front between samples (FHN lengths per FHN time unit)"),
             "v_max": ((), "1", "max of v on the cable")}
     rec = Recorder("time", cfg["output"]["every"], sample, meta)
-    coords = {"s": (cable.s[sel], {"units": "FHN length", "long_name": "position along the excitable cable"})}
+    coords = {"s": (cable.s[sel], {"units": "1", "long_name": "position along the excitable cable (FHN length "
+                                                              "units)"})}
 
     def finish(sim):
         return {"cable_nodes": cable.n, "cable_dx": cable.dx, "cable_length": cable.length,

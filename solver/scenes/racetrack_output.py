@@ -1,6 +1,6 @@
 """What a racetrack run writes: raw time series (section velocity, wall diameters, area, CFL), the FHN
 potential at the muscle stations, the cable state at every beat start, the stations' peak stiffness and
-region, and provenance. No statistics: analysis/beats.py derives them from the file."""
+region, and provenance. No statistics: analysis/runs/beats.py derives them from the file."""
 import numpy as np
 
 from .. import delta
@@ -18,8 +18,8 @@ SERIES = {"u_mean": ((), "L T-1", "cross-section averaged along-tube velocity (t
           "cfl": ((), "1", "advective CFL number max|u| dt / h"), "dt": ((), "T", "time step"),
           "box_mean_velocity": (("component",), "L T-1", "box average of the fluid velocity (the k = 0 mode; "
                                 "U* is measured in the box frame)"),
-          "net_force": (("component",), "M T-2", "net Lagrangian force on the fluid, sum over the points (per unit "
-                        "depth; the targets' reaction: every other force sums to zero)")}
+          "net_force": (("component",), "M L T-2", "net Lagrangian force on the fluid, sum over the points (per "
+                        "unit depth; the targets' reaction: every other force sums to zero)")}
 BEAT_START = {
     "v_cable": (("cable_node",), "1", "FHN potential v on the cable at the start of the beat"),
     "w_cable": (("cable_node",), "1", "FHN recovery variable w on the cable at the start of the beat"),
@@ -50,7 +50,8 @@ class Diagnostics:
             "station": (geo.stations, {"units": "1", "long_name": "muscle station, fraction of the flexible "
                                                                  "section from its pacemaker end"}),
             "cable_node": (cable.s, {"units": "1", "long_name": "FHN cable node position (FHN length units)"}),
-            "component": (np.array(["x", "y"]), {"units": "1", "long_name": "vector component"})}
+            # numeric: a CF coordinate variable is numeric and monotonic (the labels are in the long_name)
+            "component": (np.arange(2), {"units": "1", "long_name": "vector component: 0 = x, 1 = y"})}
         # written when the run ends: peak_stiffness is the driver's own array, updated in place
         self.static = {
             "muscle_peak_stiffness": (("station",), driver.peak_stiffness,
