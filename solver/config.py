@@ -27,6 +27,9 @@ COMMON = {
                             "same in every process (a run is bitwise reproducible); measure = plans timed on this "
                             "machine (cached as wisdom), which can differ from process to process and so change the "
                             "round-off of a run (solver/README.md: reproducibility)", choices=["estimate", "measure"]),
+        "offset": Spec("list", [0.0, 0.0], "shift of the whole structure against the grid, in cells (x, y): the "
+                       "walls' sub-grid position (IB kernels are only nearly translation-invariant, so a mean moves "
+                       "with it); 0 0 = the structure centred in the box", lo=-1.0, hi=1.0, units="1"),
         "threads": Spec("integer", 1, "threads of one run: FFTW plans and the numba grid loops (the workflow "
                         "passes the rule's threads; results agree with 1 thread to round-off)", lo=1, hi=64),
     },
@@ -80,7 +83,10 @@ COMMON = {
 
 
 def check_grid(g):
-    """grid.height: a whole number ny of cells h = length/n, with prime factors 2, 3, 5, 7 only."""
+    """grid.offset: two numbers; grid.height: a whole number ny of cells h = length/n, with prime factors 2, 3, 5, 7
+    only."""
+    if len(g["offset"]) != 2:
+        return [f"grid.offset: must be two numbers, the shift in cells in x and y (got {g['offset']!r})"]
     if g["height"] == "auto":
         return []
     n, L, H = g["n"], g["length"], g["height"]

@@ -44,7 +44,8 @@ def ellipse_points(a, b, c, ds):
 def build(cfg):
     grid = make_grid(cfg)
     sc, fl = cfg["scene"], cfg["fluid"]
-    c = (0.5 * grid.length_x, 0.5 * grid.length_y)
+    ox, oy = cfg["grid"]["offset"]                # the structure's sub-grid position, in cells
+    c = (0.5 * grid.length_x + ox * grid.h, 0.5 * grid.length_y + oy * grid.h)
     P = ellipse_points(sc["a"], sc["b"], c, sc["spacing"] * grid.h)
     st = Structure(ds=sc["spacing"] * grid.h)
     idx = st.add_group("membrane", P)

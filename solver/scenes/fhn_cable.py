@@ -56,7 +56,7 @@ def check(cfg):
 
 _NO_GRID = "the FHN cable alone: no grid, no fluid, no structure"
 # keys of the grid, the fluid and their outputs (grid.threads is accepted: the workflow passes it to every run)
-IGNORES = {**{f"grid.{k}": _NO_GRID for k in ("n", "length", "height", "layout", "precision")},
+IGNORES = {**{f"grid.{k}": _NO_GRID for k in ("n", "length", "height", "layout", "precision", "offset")},
            **{f"fluid.{k}": _NO_GRID for k in ("rho", "mu", "kernel", "mean_mode")},
            "time.scheme": _NO_GRID + "; the cable has its own explicit step",
            **{f"time.{k}": _NO_GRID + "; dt: auto is the cable's accuracy limit" for k in ("cfl", "safety", "u_scale")},

@@ -226,8 +226,10 @@ def build_structure(cfg):
     sc, grid_len, n = cfg["scene"], cfg["grid"]["length"], cfg["grid"]["n"]
     ds = sc["spacing"] * grid_len / n
     box = grid_len if cfg["grid"].get("height", "auto") == "auto" else box_lengths(cfg)
+    h = grid_len / n
     geo = Geometry(box, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["flexible_length"],
-                   sc["pericardium_offset"], ds, sc["pericardium_caps"], sc["flexible_spans_straight"])
+                   sc["pericardium_offset"], ds, sc["pericardium_caps"], sc["flexible_spans_straight"],
+                   shift=tuple(float(o) * h for o in cfg["grid"]["offset"]))
     st = Structure(ds)
     idx = {}
     for wall, P, flex in (("outer", geo.outer, geo.outer_flex), ("inner", geo.inner, geo.inner_flex)):

@@ -47,12 +47,13 @@ class Geometry:
     square box, or (Lx, Ly) of a rectangular one; the racetrack is centred at (Lx/2, Ly/2). `full`: the
     flexible section spans the whole bottom straight (flexible = straight; its end stations are the straight's
     ends); `caps`: where the pericardium's caps sit on each rigid stub, 0 at the flexible section's end ... 1 at
-    the half circle (with `full` both are the straight's ends)."""
+    the half circle (with `full` both are the straight's ends); `shift`: (x, y) moved from the box centre, in box
+    units (grid.offset × h: the sub-grid position of every point, the section included)."""
 
-    def __init__(self, box, d, R_i, straight, flexible, offset, ds, caps=0.5, full=False):
+    def __init__(self, box, d, R_i, straight, flexible, offset, ds, caps=0.5, full=False, shift=(0.0, 0.0)):
         Lx, Ly = (box, box) if np.isscalar(box) else box
         self.box = (float(Lx), float(Ly))
-        c = (0.5 * Lx, 0.5 * Ly)
+        c = (0.5 * Lx + shift[0], 0.5 * Ly + shift[1])
         self.c, self.d, self.R_i, self.R_o = c, d, R_i, R_i + d
         self.half, self.flexible_length, self.offset, self.ds = 0.5 * straight, flexible, offset, ds
         self.caps, self.full = caps, bool(full)

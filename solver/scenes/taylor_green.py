@@ -9,6 +9,7 @@ from .scene import Scene
 SCHEMA = {"amplitude": Spec("number", 1.0, "velocity amplitude U0", lo=0, lo_open=True, units="L T-1")}
 NO_STRUCTURE = "fluid only, no structure"
 IGNORES = {"fluid.kernel": NO_STRUCTURE + " to spread or interpolate", "output.markers": NO_STRUCTURE,
+           "grid.offset": NO_STRUCTURE + " to shift against the grid",
            "output.markers_every": NO_STRUCTURE, "time.safety": NO_STRUCTURE + ": dt: auto is the CFL limit alone"}
 
 
