@@ -75,3 +75,23 @@ def test_run_extras_from_the_file():
     assert s["peak_v_pacemaker"] == pytest.approx(2.0) and s["max_occlusion"] == pytest.approx(0.3)
     assert s["area_drift"] == pytest.approx(-4e-3) and s["cells_across_tube"] == pytest.approx(6.4)
     assert s["fhn_periodic"] == 0 and s["fhn_state_change"] > 0
+
+
+def test_a_run_stopped_while_decaying_carries_the_distance_to_its_limit():
+    """Beat means φ_k = 0.1 + 0.3·0.8^k (a slow transient: 6 beats never meet the tolerance): the error of the
+    final two-beat mean is its distance to the limit 0.1 that the beat means approach (Aitken on the last three,
+    exact for a geometric decay), not the last beat-to-beat change, which is 4.5 times smaller here."""
+    u_of_t = lambda t: 0.1 + 0.3 * 0.8 ** np.maximum(np.ceil(t - 1e-9), 1) + np.sin(2 * np.pi * t)
+    s = summary(synthetic(u_of_t, 6))
+    assert s["periodic_tolerance_met"] == 0 and s["stat_method"] == "decay of the beat means (Aitken)"
+    means = s["beat_mean_u_star"]
+    distance = abs(s["mean_u_star"] - 0.1)
+    assert s["stat_error_u_star"] == pytest.approx(distance, rel=1e-3)
+    assert s["stat_error_u_star"] > 4 * abs(means[-1] - means[-2])
+
+
+def test_beat_means_that_do_not_converge_leave_the_error_unknown():
+    from analysis.runs.beats import decay_error
+    assert math.isnan(decay_error([0.1, 0.2, 0.35], 2))                      # growing changes: |q| >= 1
+    assert math.isnan(decay_error([0.1, 0.2], 2))                            # too few beats to tell
+    assert decay_error([0.4, 0.2, 0.1], 2) == pytest.approx(abs(0.15 - 0.0))   # q = 1/2, limit 0

@@ -32,7 +32,7 @@ def tier_table(commit=COMMIT):
     rows = [{"variant": "base", "D": D, "Wo": Wo, "stiffness": 1.0, "N": 256, "levels": "128/256",
              "mean_u_star": m, "error_u_star": 0.005, "stat_error_u_star": 0.001, "reproducible": -1,
              "periodic_tolerance_met": 0 if (D, Wo) == (0.1, 1.0) else 1,
-             "stat_method": "residual (too few beats for batch means)" if (D, Wo) == (0.1, 1.0) else "periodic residual",
+             "stat_method": "decay of the beat means (Aitken)" if (D, Wo) == (0.1, 1.0) else "periodic residual",
              "beats_in_mean": 1, "box_height": 0.625, "git_commit": commit}
             for (D, Wo), m in {(0.1, 0.1): 0.005, (100.0, 0.1): 0.12, (0.1, 1.0): 0.004, (100.0, 1.0): 0.13}.items()]
     return pd.DataFrame(rows)
@@ -82,7 +82,7 @@ def test_a_non_periodic_tier_run_gets_its_star():
     text = block(df, report_of(df, tier), tier)
     tier_part = text[text.index("The resolved tier"):]
     assert "+0.004 ± 0.005*" in tier_part and "+0.005 ± 0.005 |" in tier_part
-    assert "* not periodic (residual (too few beats for batch means) over 1 beat)" in tier_part
+    assert "* not periodic (decay of the beat means (Aitken) over 1 beat)" in tier_part
     assert "N = 128/256, box height 0.625 (grid.height)" in tier_part
 
 

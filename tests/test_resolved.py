@@ -23,28 +23,47 @@ def first_order(limit, c, ns):
     return [limit + c / n for n in ns]
 
 
-def test_error_is_gci_band_plus_dt_plus_the_used_levels_statistical_errors():
-    stat = [0.004, 0.003, 0.002, 0.001]
-    e = resolved.estimate(NS, first_order(0.1, 5.0, NS), stat, dt_error=0.0007)
-    assert e["branch"] == resolved.GCI_VALIDATED and e["order"] == pytest.approx(1.0, abs=1e-9)
+def test_error_is_the_uncertainty_plus_dt():
+    """Clean first-order levels: the first-order fit is exact, ε = 5/432 at the finest level, Fs 1.25, no
+    scatter; the dt error is added, and a level's statistical error widens it."""
+    e = resolved.estimate(NS, first_order(0.1, 5.0, NS), 0.0, dt_error=0.0007)
+    assert e["fs"] == 1.25 and e["order"] == pytest.approx(1.0, abs=1e-3)
     assert e["value"] == pytest.approx(0.1 + 5.0 / 432)                      # the finest level
-    assert e["resolution_error"] == pytest.approx(1.25 * (5.0 / 288 - 5.0 / 432) / 0.5)
-    assert e["stat_error"] == pytest.approx(0.003 + 0.002 + 0.001)          # the three levels the band used
-    assert e["error"] == pytest.approx(e["resolution_error"] + 0.0007 + 0.006)
+    assert e["resolution_error"] == pytest.approx(1.25 * 5.0 / 432, rel=1e-4)
+    assert e["error"] == pytest.approx(1.25 * 5.0 / 432 + 0.0007, rel=1e-4)
+    noisy = resolved.estimate(NS, first_order(0.1, 5.0, NS), [0.004, 0.003, 0.002, 0.001], dt_error=0.0007)
+    assert noisy["stat_error"] >= 0.001 and noisy["error"] >= e["error"] + 0.001 - 1e-12
 
 
-def test_branches_three_levels_two_levels_and_a_rejected_fourth():
-    assert resolved.estimate(NS[:3], first_order(0.0, 1.0, NS[:3]))["branch"] == resolved.GCI_THREE
+def test_two_and_three_levels_take_fs_3_at_the_formal_order():
+    three = resolved.estimate(NS[:3], first_order(0.0, 1.0, NS[:3]))
+    assert three["fs"] == 3.0 and three["error"] == pytest.approx(3 * (1 / 128 - 1 / 192) / 0.5)
     two = resolved.estimate(NS[:2], [-0.057, -0.021], [0.01, 0.02])
-    assert two["branch"] == resolved.GCI_OTHER and two["stat_error"] == pytest.approx(0.03)
-    assert two["error"] == pytest.approx(3 * 0.036 / 0.5 + 0.03)
-    rejected = resolved.estimate(NS, [0.0, 0.033, 0.043, 0.0511])
-    assert rejected["branch"] == resolved.GCI_OTHER and rejected["validated"] is False
+    assert two["fs"] == 3.0 and two["stat_error"] == pytest.approx(math.hypot(0.01, 0.02))
+    assert two["error"] == pytest.approx(3 * 0.036 / 0.5 + math.hypot(0.01, 0.02))
 
 
-def test_ladder_must_be_geometric():
-    with pytest.raises(ValueError, match="geometric"):
-        resolved.estimate([128, 256, 384], [0.1, 0.2, 0.3])
+def test_a_level_twice_is_refused():
+    with pytest.raises(ValueError, match="repeat a grid size"):
+        resolved.estimate([128, 256, 256], [0.1, 0.2, 0.3])
+
+
+def test_offsets_average_into_one_level_and_the_least_periodic_flag_marks_the_point():
+    """Two sub-grid offsets per level: the level is their mean, its error carries their spread; one
+    unperiodic run at a coarse level marks the point."""
+    rows = []
+    for n, (a, b) in zip(NS, [(0.05, 0.07), (0.08, 0.09), (0.095, 0.1), (0.10, 0.104)]):
+        for off, m in (("[0.0, 0.0]", a), ("[0.5, 0.333333]", b)):
+            rows.append({"variant": "base", "D": 0.1, "Wo": 1.0, "stiffness": 1.0, "N": n, "offset": off,
+                         "mean_u_star": m, "stat_error_u_star": 0.001,
+                         "periodic_tolerance_met": 0.0 if (n, off) == (192, "[0.0, 0.0]") else 1.0})
+    t = resolved.table(rows).iloc[0]
+    assert t.levels == "128/192/288/432" and t.offsets == "2/2/2/2"
+    assert t.mean_u_star == pytest.approx(0.102) and t.level_means.split("/")[0] == "+0.0600"
+    sd = float(t.level_offset_sd.split("/")[-1])
+    assert sd == pytest.approx(abs(0.104 - 0.10) / math.sqrt(2), abs=1e-4)
+    assert float(t.level_stat_errors.split("/")[-1]) > 12.7 * sd / math.sqrt(2)   # t(0.975, 1) = 12.7
+    assert t.periodic_tolerance_met == 0.0
 
 
 BASE = {"base": {"scene": {"type": "racetrack", "beats": {"min": 4}}, "grid": {"n": 128, "height": 0.625},
@@ -164,3 +183,13 @@ def test_a_regime_split_leaves_the_other_regimes_figures_out_of_a_claim():
     assert low.verdict == "supported" and "Wo=10" not in low.deciding           # out of the regime: left out
     assert g(df[df.Wo != 0.1].assign()).verdict == "supported"                  # 0.1 below the span: left out
     assert g(df[(df.Wo != 1.0) & ~((df.Wo == 10.0) & (df.D == 100.0))]).verdict == "unresolved"   # inside: open
+
+
+def test_the_tier_box_follows_the_study_box_unless_given():
+    """resolved.height not given: the base box, whatever it is (a changed base box keeps the default rung the
+    default study's own run); given: the tier's own box."""
+    for height in (0.625, 0.75, "auto"):
+        cfg = resolve_study({**BASE, "base": {**BASE["base"], "grid": {"n": 128, "height": height}}})
+        assert cfg["resolved"]["height"] == height and tier.is_default_run(cfg, 128)
+    own = resolve_study({**BASE, "resolved": {**BASE["resolved"], "height": 0.75}})
+    assert own["resolved"]["height"] == 0.75 and not tier.is_default_run(own, 128)

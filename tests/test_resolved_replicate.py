@@ -1,6 +1,7 @@
 """The resolved tier's second realisation at the finest level: folded into the point's row, its spread added to
 the error, a disagreement beyond the statistical errors marked reproducible = 0, which keeps a claim open."""
-import pandas as pd
+import math
+
 import pytest
 
 from analysis.verdicts import claims
@@ -14,7 +15,7 @@ def run(D, Wo, N, u, stat=0.004):
             "backflow_fraction": 0.1, "variant": "base"}
 
 
-LEVELS = {128: 0.149, 256: 0.100, 512: 0.094}          # D = 100, Wo = 3 (measured levels, with a settled top)
+LEVELS = {128: 0.100, 256: 0.096, 512: 0.094}          # D = 100, Wo = 3: a settled top (synthetic)
 OTHERS = {0.1: -0.006, 1.0: -0.044, 10.0: -0.044}
 
 
@@ -29,10 +30,10 @@ def test_one_realisation_leaves_the_point_unchanged():
     t = tier()
     r = t.loc[100.0]
     assert r.reproducible == -1 and r.spread_u_star == 0.0
-    # by hand: ε₂₁ = −0.049, ε₃₂ = −0.006, p = ln(0.049/0.006)/ln 2 = 3.03 > 3 (implausible), so Fs = 3 at the
-    # formal order 1: band 3·0.006/(2 − 1) = 0.018, plus the three levels' statistical errors 3·0.004
+    # by hand: three levels, so Fs = 3 at the formal order 1 on the largest neighbour difference 0.004 at ratio
+    # 2: 3·0.004/(2 − 1), plus the three levels' statistical errors in quadrature √3·0.004
     assert r.mean_u_star == pytest.approx(0.094)
-    assert r.error_u_star == pytest.approx(3 * 0.006 / (2 - 1) + 3 * 0.004)
+    assert r.error_u_star == pytest.approx(3 * 0.004 / (2 - 1) + math.sqrt(3) * 0.004)
 
 
 def test_agreeing_realisations_widen_the_error_by_their_spread():

@@ -19,7 +19,7 @@ from analysis.study.plan import resolve_study
 
 BASE = {"base": {"scene": {"type": "racetrack"}, "grid": {"n": 64}},
         "sweeps": {"s": {"D": [0.1], "Wo": [1.0], "stiffness": [1.0]}},
-        "resolved": {"D": [0.1, 10.0, 100.0], "Wo": [0.8, 3.0], "fine": [], "replicate": [], "square_check": [],
+        "resolved": {"D": [0.1, 10.0, 100.0], "Wo": [0.8, 3.0], "fine": [], "replicate": [], "square_check": [], "height": 0.625,
                      "stiffness_points": []}}
 
 

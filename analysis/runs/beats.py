@@ -9,7 +9,9 @@ Statistical error of the mean U* (`stat_method` says which applies):
   the periodicity residual |Ū_last − Ū_prev| (`residual_u_star`); `ci95_u_star` is NaN;
 - otherwise (or `statistics: batch`) with >= 10 beats after the transient: every beat after the transient,
   and the 95 % batch-means half-width (`ci95_u_star`); `residual_u_star` is NaN;
-- `stat_error_u_star` is whichever of the two applies (the error the tables carry)."""
+- a run that stopped before the periodic state with too few beats for batch means: the decay of its beat means
+  (`decay_error`: the distance of the window's mean to the limit they approach, NaN when they do not converge);
+- `stat_error_u_star` is whichever applies (the error the tables carry)."""
 import json
 import math
 
@@ -53,6 +55,25 @@ def window(t, first, n, period):
     return sel, first
 
 
+def decay_error(means, window):
+    """The error of the mean of the last `window` beat means of a run that stopped before the periodic state:
+    the beat means taken as geometric, φ_k = φ∞ + A q^k, φ∞ by Aitken's Δ² from the last three, and the error
+    the larger of |window mean − φ∞| and the last beat-to-beat change. NaN (unknown: the point stays open) with
+    fewer than three beat means or when they do not converge (|q| >= 1)."""
+    m = np.asarray(means, float)
+    if len(m) < 3:
+        return math.nan
+    d1, d2 = m[-2] - m[-3], m[-1] - m[-2]
+    last = abs(d2)
+    if d1 == 0:
+        return last
+    q = d2 / d1
+    if not abs(q) < 1:
+        return math.nan
+    limit = m[-1] + d2 * q / (1 - q)
+    return max(abs(float(np.mean(m[-max(window, 1):])) - limit), last)
+
+
 def beat_means(t, u, flux, beats, period, t_end):
     """The averaging window, the mean U* and its statistical error (module docstring), extremes, volume."""
     n = complete_beats(t_end, period)
@@ -67,7 +88,9 @@ def beat_means(t, u, flux, beats, period, t_end):
     else:
         first = min(max(beats["transient"], n - beats["average"]), max(n - 1, 0))
         residual = abs(means[-1] - means[-2]) if n >= 2 else math.nan
-        method = "periodic residual" if periodic else "residual (too few beats for batch means)"
+        method = "periodic residual"
+        if not periodic:          # still decaying: the window's distance to the limit its beat means approach
+            residual, method = decay_error(means[beats["transient"]:], n - first), "decay of the beat means (Aitken)"
     sel, first = window(t, first, n, period)
     us, fs = u[sel], flux[sel]
     keep = (t[sel] / period) % 1.0 > beats["spike"]

@@ -3,7 +3,7 @@ that one system validates the study and every run, fills every default and write
 
 `resolve_study(raw)` returns the config with every default filled, or raises ConfigError naming each bad key;
 then every sweep point's solver config is resolved once (a bad solver key fails before any job runs)."""
-from analysis.study import tier_runs as tier
+from analysis.study import tier_runs
 from analysis.study.grid import AXES, run_config, sweep_table, variant_table
 from analysis.tier.estimate import TIER_MAX_WO
 from analysis.verification.gci import LADDER_TOLERANCE
@@ -129,9 +129,9 @@ STUDY = {
             required=("D", "stiffness")),
         "stiffness_Wo": Spec("number", 1.0, "Womersley number of the stiffness points", lo=0, lo_open=True,
                              hi=TIER_MAX_WO),
-        "height": Spec("number_or_auto", 0.625, "grid.height of the tier's runs (box side in y; auto: square). 0.625 "
-                       "fits the default racetrack (extent 0.45 in y) with 0.175 to its periodic image; equal to "
-                       "base grid.height, the rung at the default N is the default study's own run", **POSITIVE),
+        "height": Spec("number_or_auto", "auto", "grid.height of the tier's runs (box side in y; auto: square). Not "
+                       "given: base grid.height (the study's own box), so the rung at the default N is the default "
+                       "study's own run; another box makes that rung a separate run", **POSITIVE),
         "finer_t_end": Spec("number", 8.0, "time.t_end of every tier run except the default study's own rung "
                             "(which keeps base time.t_end): each runs to the study's periodic-state rule "
                             "(scene.beats) and stops there, or here at the latest, marked not periodic; at least "
@@ -167,13 +167,15 @@ def resolve_study(raw):
     every sweep point's solver config)."""
     errors = [f"{k}: required" for k in REQUIRED if k not in (raw or {})]
     cfg = validate_tree(STUDY, raw or {}, "", errors)
+    if "height" not in ((raw or {}).get("resolved") or {}):      # the tier's box follows the study's own
+        cfg["resolved"]["height"] = cfg["base"].get("grid", {}).get("height", "auto")
     for i, ov in enumerate(cfg["overrides"]):
         unknown = set(ov["match"]) - set(AXES)
         if unknown:
             errors.append(f"overrides[{i}].match: unknown axes {sorted(unknown)}; allowed {list(AXES)}")
     errors += integer_list_errors(cfg) + ladder_errors(cfg["resolved"])
     if not errors:
-        errors += tier.point_errors(cfg)
+        errors += tier_runs.point_errors(cfg)
     if not errors:
         errors += point_errors(cfg) + resolved_errors(cfg)
     if errors:
@@ -215,10 +217,10 @@ def resolved_errors(cfg, limit=10):
     FFT-friendly, a run-time cap below the beat rule's minimum: each fails here, named)."""
     bad = []
     res = cfg["resolved"]
-    for point, ns in tier.levels(res).items():
+    for point, ns in tier_runs.levels(res).items():
         for n in ns:
             try:
-                c = resolve(tier.config(cfg, point, n))
+                c = resolve(tier_runs.config(cfg, point, n))
             except ConfigError as e:
                 bad.append(f"resolved (n {n}, height {res['height']}): point {point[0]} D={point[1]:g}, "
                            f"Wo={point[2]:g}, stiffness={point[3]:g}: " + "; ".join(e.errors))
@@ -226,7 +228,7 @@ def resolved_errors(cfg, limit=10):
             f = c["scene"]["frequency"]
             own = resolve(run_config(cfg, point[1], point[2], point[3]))["time"]["t_end"]   # the default rung's
             least = min(c["scene"]["beats"]["min"] / f, own)
-            if not tier.is_default_run(cfg, n) and c["time"]["t_end"] < least - 1e-9:
+            if not tier_runs.is_default_run(cfg, n) and c["time"]["t_end"] < least - 1e-9:
                 bad.append(f"resolved.finer_t_end: {res['finer_t_end']:g} cuts the beat rule short: it must be at "
                            f"least {least:g} (scene.beats.min = {c['scene']['beats']['min']} beats, or the point's own "
                            f"time.t_end if shorter; point D={point[1]:g}, Wo={point[2]:g})")

@@ -1,46 +1,46 @@
-"""The resolved tier: every point at several grid sizes on a geometric ladder, a resolved value per point from
-its own levels, and the paper's claims decided from those values beside the default tier's.
+"""The resolved tier: every point at several grid sizes, a resolved value per point from its own levels, and the
+paper's claims decided from those values beside the default tier's.
 
-The per-point rule (`estimate`): the grid-convergence index of Roache, by the procedure of Celik et al. 2008
-(`analysis/verification/gci.py`: the observed order from the finest three levels; Fs = 1.25 when they are monotone and the
-order is plausible, Fs = 3 at the formal order otherwise, or with two levels; *validated* only when a fourth,
-coarser level's estimate has the finest level inside its band). The resolved value is the finest level; its
-error is
+A level is one grid size N. Where the tier runs K sub-grid positions of the walls (`resolved.offsets`,
+analysis/tier/offsets.py), the level's value is their mean and its statistical error combines their spread and
+the runs' own errors (`offsets.level`); with one, it is the run's mean and statistical error (its periodicity
+residual, batch-means half-width, or the decay of its beat means when it stopped before the periodic state).
 
-    error_u_star = GCI band + dt error + the statistical errors of the levels the band used
+The per-point rule (`estimate`): the least-squares uncertainty of Eça & Hoekstra 2014 adapted to a first-order
+method (analysis/verification/uncertainty.py: fits of φ₀ + αh^p, αh, αh², α₁h + α₂h², the largest error of the
+models the data cannot reject; with two or three levels Fs = 3 at the formal order), whose stated error holds
+the converged value in >= 95 % of synthetic ladders (`python -m analysis.verification.coverage`). The resolved
+value is the finest level; its error is
+
+    error_u_star = uncertainty U (resolution and statistical parts) + dt error
                    (+ the spread of the finest level's two realisations, where it has two)
 
 The dt error is the point's nearest convergence case's dt-path error at the default N (the convergence study's
-`dt` path: `analysis.verification.errors.dt_error`), an upper bound at the finer levels, whose auto dt is smaller. The
-statistical error of a level is its periodicity residual (periodic runs) or its batch-means half-width. Where the
-finest level has a second realisation (`resolved.replicate`: the `fine` points, from a perturbed initial wall),
+`dt` path: `analysis.verification.errors.dt_errors`), an upper bound at the finer levels, whose auto dt is
+smaller. Where the finest level has a second realisation (`resolved.replicate`, from a perturbed initial wall),
 their spread is added, and a point whose two realisations disagree beyond their statistical errors is marked
-reproducible = 0, so the claims it decides stay open (`realisations`)."""
+reproducible = 0, so the claims it decides stay open (`realisations`). A point carries its least periodic
+level's flag: one level that did not reach the periodic state marks the whole point."""
 import math
 
 import numpy as np
 import pandas as pd
 
-from analysis.verification.gci import FS_THREE, gci
+from analysis.tier.offsets import level
+from analysis.verification import uncertainty
 
-GCI_VALIDATED, GCI_THREE, GCI_OTHER = "GCI validated", "GCI, not validated", "GCI, Fs 3"
 TIER_MAX_WO, CHAOTIC_MIN_WO = 3.0, 10.0     # the periodic regime the tier refines (resolved.Wo <= this), the chaotic one
 
 
 def estimate(ns, means, stat_errors=0.0, dt_error=0.0):
-    """Resolved value of one point from its levels (grid sizes `ns`, their mean U*, their statistical errors:
-    one per level, or one number for all): the `analysis.verification.gci.gci` dict plus branch (GCI_VALIDATED: Fs 1.25 and
-    a level it did not use confirmed it; GCI_THREE: Fs 1.25, nothing left to confirm it; GCI_OTHER: Fs 3),
-    resolution_error (the GCI band), dt_error, stat_error (the levels used) and error (their sum)."""
-    order = np.argsort(np.asarray(ns, float))
-    stat = np.broadcast_to(np.asarray(stat_errors, float), (len(order),))[order]
-    g = gci(np.asarray(ns, float)[order], np.asarray(means, float)[order])
-    g["branch"] = (GCI_OTHER if g["fs"] != FS_THREE else GCI_VALIDATED if g["validated"] else GCI_THREE)
-    g["resolution_error"] = g["band"]
-    g["dt_error"] = float(dt_error)             # NaN (no convergence case bounds the point): error unknown
-    g["stat_error"] = float(np.sum(stat[-g["levels_used"]:]))
-    g["error"] = g["resolution_error"] + g["dt_error"] + g["stat_error"]
-    return g
+    """Resolved value of one point from its levels (grid sizes `ns`, their mean U*, their 95 % statistical
+    errors: one per level, or one number for all): the `analysis.verification.uncertainty.estimate` dict plus
+    resolution_error (its non-statistical part), dt_error and error (the sum of all three)."""
+    u = uncertainty.estimate(ns, means, stat_errors)
+    u["resolution_error"] = u["error"] - u["stat_error"]
+    u["dt_error"] = float(dt_error)             # NaN (no convergence case bounds the point): error unknown
+    u["error"] = u["error"] + u["dt_error"]
+    return u
 
 
 def realisations(fine, replicate):
@@ -60,12 +60,24 @@ def realisations(fine, replicate):
             "reproducible": int(gap <= e1 + e2) if known else -1}
 
 
+def levels_of(g):
+    """One row per grid size of a point's runs (`g`: its run rows, with an `offset` column where the tier ran
+    several sub-grid positions): N, mean, stat_error, offsets, offset_sd, and the least periodic run's flag."""
+    out = []
+    for n, r in g.groupby("N"):
+        lv = level(r.mean_u_star, r.stat_error_u_star)
+        out.append({"N": int(n), "mean": lv["mean"], "stat_error": lv["error"], "offsets": lv["offsets"],
+                    "offset_sd": lv["offset_sd"], "periodic": float(r.periodic_tolerance_met.min())})
+    return pd.DataFrame(out).sort_values("N")
+
+
 def table(rows, replicates=(), dt_errors=None):
-    """rows: one per run of the tier (analysis.tables.reduce.run_row dicts, with N); replicates: rows of second
-    realisations (same point and N, perturbed initial wall). Returns one row per point: the finest level's row
-    (its waveform measures) with mean_u_star / error_u_star replaced by the resolved value, plus levels,
-    level_means, level_stat_errors, branch, order, resolution_error, cells_across_tube of the finest level,
-    n_finest, and the finest level's realisations (`realisations`; their spread is added to error_u_star).
+    """rows: one per run of the tier (analysis.tables.reduce.run_row dicts, with N, and `offset` where several
+    sub-grid positions ran); replicates: rows of second realisations (same point and N, perturbed initial wall).
+    Returns one row per point: the finest level's first run's row (its waveform measures) with mean_u_star /
+    error_u_star replaced by the resolved value, plus levels, level_means, level_stat_errors, level_offset_sd,
+    offsets, model, fs, order, resolution_error, n_finest, periodic_tolerance_met (the least periodic level's),
+    and the finest level's realisations (`realisations`; their spread is added to error_u_star).
     dt_errors: callable (D, Wo) -> the point's dt error (None: 0)."""
     df = pd.DataFrame(rows)
     reps = {(r.get("variant", "base"), float(r["D"]), float(r["Wo"]), float(r["stiffness"]), int(r["N"])): r
@@ -74,19 +86,21 @@ def table(rows, replicates=(), dt_errors=None):
         df["variant"] = "base"
     out = []
     for (variant, D, Wo, s), g in df.groupby(["variant", "D", "Wo", "stiffness"]):
-        g = g.sort_values("N")
-        fine = g.iloc[-1].to_dict()
+        lv = levels_of(g)
+        fine = g[g.N == g.N.max()].iloc[0].to_dict()
         dt = dt_errors(float(D), float(Wo)) if dt_errors else 0.0
-        e = estimate(g.N.values, g.mean_u_star.values, g.stat_error_u_star.values, dt)
-        rep = realisations(fine, reps.get((variant, float(D), float(Wo), float(s), int(fine["N"]))))
-        fine.update({"variant": variant, "finest_mean_u_star": fine["mean_u_star"], "mean_u_star": e["value"],
+        e = estimate(lv.N.values, lv["mean"].values, lv.stat_error.values, dt)
+        rep = realisations({**fine, "mean_u_star": lv["mean"].iloc[-1], "stat_error_u_star": lv.stat_error.iloc[-1]},
+                           reps.get((variant, float(D), float(Wo), float(s), int(fine["N"]))))
+        fine.update({"variant": variant, "finest_mean_u_star": lv["mean"].iloc[-1], "mean_u_star": e["value"],
                      "error_u_star": e["error"] + rep["spread_u_star"], "resolution_error": e["resolution_error"],
-                     "branch": e["branch"], "fs": e["fs"], "dt_error": e["dt_error"], "stat_error": e["stat_error"],
-                     "order": e["order"], "extrapolated": e["extrapolated"], "checks": e["checks"],
-                     "check_gap": e["check_gap"], "check_band": e["check_band"],
-                     "n_finest": int(g.N.iloc[-1]), "levels": "/".join(str(int(n)) for n in g.N),
-                     "level_means": "/".join(f"{x:+.4f}" for x in g.mean_u_star),
-                     "level_stat_errors": "/".join(f"{x:.4f}" for x in g.stat_error_u_star), **rep})
+                     "model": e["model"], "fs": e["fs"], "dt_error": e["dt_error"], "stat_error": e["stat_error"],
+                     "order": e["order"], "checks": e["checks"], "periodic_tolerance_met": lv.periodic.min(),
+                     "n_finest": int(lv.N.iloc[-1]), "levels": "/".join(str(n) for n in lv.N),
+                     "offsets": "/".join(str(k) for k in lv.offsets),
+                     "level_means": "/".join(f"{x:+.4f}" for x in lv["mean"]),
+                     "level_stat_errors": "/".join(f"{x:.4f}" for x in lv.stat_error),
+                     "level_offset_sd": "/".join("—" if math.isnan(x) else f"{x:.4f}" for x in lv.offset_sd), **rep})
         out.append(fine)
     return pd.DataFrame(out).sort_values(["variant", "Wo", "D", "stiffness"]).reset_index(drop=True)
 

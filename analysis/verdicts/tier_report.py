@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.study import cost
-from analysis.study import tier_runs as tier
+from analysis.study import tier_runs
 from analysis.study.grid import RESOLVED, run_config
 from analysis.verdicts import tiers
 from solver.config import resolve
@@ -44,8 +44,8 @@ def deciding_runs(v, table, study):
             if not len(r):
                 continue
             r = r.iloc[0]
-            n = tier.next_rung(str(r.levels).split("/"))
-            seconds += cost.estimate_seconds(tier.config(study, point, n))
+            n = tier_runs.next_rung(str(r.levels).split("/"))
+            seconds += cost.estimate_seconds(tier_runs.config(study, point, n))
             need.append(f"{'' if variant == 'base' else variant + ' '}D={D:g} Wo={Wo:g}"
                         f"{'' if s == 1.0 else f' s={s:g}'} at N={n} (error now {r.error_u_star:.3f}, of which "
                         f"GCI {r.get('resolution_error', math.nan):.3f})")
@@ -135,12 +135,12 @@ def box_check(square):
 def replicate_note(study):
     """Which fine points have a second realisation, and what the others' would cost (the cost model)."""
     res = study["resolved"]
-    have, every = tier.replicates(res), tier.replicates(res, "fine")
+    have, every = tier_runs.replicates(res), tier_runs.replicates(res, "fine")
     rest = [p for p in every if p not in have]
     name = lambda p: f"D={p[1]:g} Wo={p[2]:g} (N={every[p]})"
     line = f"Second realisations: {', '.join(map(name, have)) or 'none'}."
     if rest:
-        secs = sum(cost.estimate_seconds(tier.config(study, p, every[p], replicate=True)) for p in rest)
+        secs = sum(cost.estimate_seconds(tier_runs.config(study, p, every[p], replicate=True)) for p in rest)
         line += (f" Not run (`resolved.replicate`, to keep the tier's budget): {', '.join(map(name, rest))}, "
                  f"≈ {secs / 3600:.1f} core-hours more; their realisation spread is not in their errors.")
     return [line, ""]
@@ -191,10 +191,14 @@ def markdown(default, table, runs, study, square=None):
              "study's own beat rule (to the periodic state, the same averaging window as the default tier); the "
              "rung at the default N is the default study's own run, the finer rungs stop at time.t_end = "
              f"{cfg['finer_t_end']:g} at the latest. Resolved value per point (`analysis/tier/estimate.py`, "
-             "`analysis/verification/gci.py`): the finest level ± its grid-convergence index (Celik et al. 2008: Fs 1.25 with "
-             "three monotone levels of plausible order, else Fs 3 at the formal order; validated only when a "
-             "coarser estimate holds the finest level) + the nearest convergence case's dt error + the statistical "
-             "errors of the levels used (+ the spread of two realisations where there are two).", "",
+             "`analysis/verification/uncertainty.py`): the finest level ± the least-squares uncertainty of Eça & "
+             "Hoekstra 2014 adapted to a first-order method (with four or more levels: fits of φ₀ + αh^p, αh, αh², "
+             "α₁h + α₂h², the largest error among the models the data cannot reject, Fs 1.25 near order 1 with "
+             "little scatter, else 3; with two or three levels Fs 3 at the formal order on the largest neighbour "
+             "difference; the levels' statistical errors propagated), whose coverage is measured on synthetic "
+             "ladders (`python -m analysis.verification.coverage`), + the nearest convergence case's dt error (+ the "
+             "spread of two realisations where there are two). A level with several sub-grid offsets of the walls "
+             "(`resolved.offsets`) is their mean, with their spread in its statistical error.", "",
              f"{len(unperiodic)} point(s) whose finest level did not reach the periodic state by its t_end"
              + (": " + ", ".join(f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g} ({r.variant})"
                                  for r in unperiodic.itertuples()) if len(unperiodic) else "") + ".", "",
@@ -206,12 +210,13 @@ def markdown(default, table, runs, study, square=None):
                                       zip(mv.replicate_mean_u_star, mv.replicate_stat_error_u_star)],
                        reproducible=mv.reproducible.map({1: "yes", 0: "**no**", -1: "one run"}),
                        sign=mv.sign_known.map({1: "known", 0: "open"}))
-             [["variant", "D", "Wo", "stiffness", "levels", "level_means", "order", "fs", "resolution_error",
-               "dt_error", "stat_error", "checks", "realisation_2", "reproducible", "resolved", "default",
-               "overlap", "sign"]]
+             [["variant", "D", "Wo", "stiffness", "levels", "offsets", "level_means", "level_offset_sd", "model",
+               "order", "fs", "resolution_error", "dt_error", "stat_error", "checks", "realisation_2",
+               "reproducible", "resolved", "default", "overlap", "sign"]]
              .to_markdown(index=False, floatfmt=".3g"), "",
-             "`resolution_error`: the GCI band; `dt_error`, `stat_error`: the terms added to it; `checks`: what the "
-             "levels passed. `default`: the default tier's value at its N (the same run as this point's first "
+             "`resolution_error`: the uncertainty's discretisation part; `dt_error`, `stat_error`: the terms added to "
+             "it; `model`, `order`, `fs`, `checks`: the fit it came from and what the levels passed; `offsets`, "
+             "`level_offset_sd`: sub-grid positions per level and their standard deviation. `default`: the default tier's value at its N (the same run as this point's first "
              "rung) with its own error. `overlap`: the two intervals overlap (no: the resolution moved the point "
              "beyond both errors). `sign`: |resolved value| exceeds its error. `realisation_2`: the finest level's "
              "second realisation (perturbed initial wall; `resolved.replicate`), its spread added to the resolved "
