@@ -15,9 +15,14 @@ include: "workflow/rules/regime.smk"
 include: "workflow/rules/resolved.smk"
 
 
+# `snakemake --report results/report.html`: its front page (outputs marked report(): workflow/rules/*.smk)
+report: "workflow/report/workflow.rst"
+
+
 rule all:
     input:
         "results/tables/mean_velocity.csv",
         "results/tables/combined.nc",
         FIGURES,
         "results/report.md",
+        existing_movies,

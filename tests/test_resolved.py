@@ -85,7 +85,8 @@ def errors(resolved_cfg):
 def test_bad_tier_configs_are_refused_naming_the_key():
     assert "resolved.n: needs at least two grid sizes" in errors({"n": [128]})
     assert "resolved.n: must be strictly increasing" in errors({"n": [256, 128]})
-    assert "resolved.n: must be a geometric ladder" in errors({"n": [64, 128, 192]})
+    ladder = resolve_study({**BASE, "resolved": {**BASE["resolved"], "n": [128, 160, 192, 240], "fine": [], "replicate": []}})
+    assert ladder["resolved"]["n"] == [128, 160, 192, 240] and tier.next_rung([192, 240]) == 300
     msg = errors({"height": 0.5})                                       # 0.45 of structure + 0.1 clearance
     assert "resolved (n 128, height 0.5)" in msg and "grid.height" in msg
 

@@ -6,7 +6,6 @@ then every sweep point's solver config is resolved once (a bad solver key fails 
 from analysis.study import tier_runs
 from analysis.study.grid import AXES, run_config, sweep_table, variant_table
 from analysis.tier.estimate import TIER_MAX_WO
-from analysis.verification.gci import LADDER_TOLERANCE
 from solver.config import resolve
 from solver.schema import ConfigError, Spec, validate_tree
 
@@ -109,7 +108,7 @@ STUDY = {
                    "periodic flows, the only regime the tier's verdicts read; Wo >= 10 is chaotic and is not refined "
                    "here)", lo=0, lo_open=True, hi=TIER_MAX_WO),
         "stiffness": Spec("number", 1.0, "stiffness multiplier of the tier", **POSITIVE),
-        "n": Spec("list", [128, 192, 288], "grid sizes of every point: at least two, increasing, a geometric ladder "
+        "n": Spec("list", [128, 192, 288], "grid sizes of every point: at least two, increasing (any ratios) "
                   "(cells across the tube d/h = 0.1 n at the default geometry); each must give a whole, FFT-friendly "
                   "row count in the tier's box (n × height)", lo=16),
         "fine": Spec("records", [{"D": 0.1, "Wo": 1.0}, {"D": 100.0, "Wo": 1.0}, {"D": 0.1, "Wo": 3.0},
@@ -197,7 +196,8 @@ def integer_list_errors(cfg):
 
 
 def ladder_errors(res):
-    """The tier's grid sizes: at least two, strictly increasing, one ratio between neighbours."""
+    """The tier's grid sizes: at least two, strictly increasing (any ratios: the least-squares estimate takes
+    any ladder, analysis/verification/uncertainty.py)."""
     if not all(_whole(x) for x in res["n"]):
         return []                                    # named by integer_list_errors
     n = [int(x) for x in res["n"]]
@@ -205,10 +205,6 @@ def ladder_errors(res):
         return [f"resolved.n: needs at least two grid sizes for a per-point estimate (got {n})"]
     if any(b <= a for a, b in zip(n, n[1:])):
         return [f"resolved.n: must be strictly increasing (got {n})"]
-    ratios = [b / a for a, b in zip(n, n[1:])]
-    if max(ratios) / min(ratios) > 1 + LADDER_TOLERANCE:
-        return [f"resolved.n: must be a geometric ladder, neighbour ratios within {100 * LADDER_TOLERANCE:g} % of "
-                f"each other (got {n}: ratios {', '.join(f'{r:.3g}' for r in ratios)})"]
     return []
 
 

@@ -26,7 +26,7 @@ BASE = "base"
 
 
 def next_rung(ns):
-    """The next grid size of a geometric ladder (ratio of its last two sizes; one size: doubled)."""
+    """The next grid size of a ladder at the ratio of its last two sizes (one size: doubled)."""
     ns = [int(x) for x in ns]
     return ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
 

@@ -108,6 +108,12 @@ def test_bad_resolved_tier_refused_with_exit_2(tmp_path, resolved, key):
     assert p.returncode == 2 and key in p.stderr, p.stdout + p.stderr
 
 
+# the figures of the smoke study's target `all`
+SMOKE_FIGURES = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
+                 "ustar_time_D~100.0", "ustar_diff_Wo~0.1", "ustar_diff_Wo~10.0", "work_precision",
+                 "work_precision_fhn", "stability", "pump_schematic", "pump_flow"]
+
+
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     d = tmp_path_factory.mktemp("smoke")
@@ -131,9 +137,7 @@ def test_smoke_table_and_figures(smoke):
     assert (base[base.Wo < 10].reproducible == -1).all()
     assert (base[base.Wo >= 10].resolution_case == "D=100, Wo=10").all()   # the Wo = 10 convergence case
     assert (base[base.Wo < 10].resolution_case == "D=100, Wo=1").all()
-    names = ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo", "ustar_time_D~0.1",
-             "ustar_time_D~100.0", "ustar_diff_Wo~0.1", "ustar_diff_Wo~10.0", "work_precision",
-             "work_precision_fhn", "stability", "pump_schematic", "pump_flow"]
+    names = SMOKE_FIGURES
     for n in names:
         for ext in ("png", "pdf"):
             f = res / "figures" / f"{n}.{ext}"
@@ -274,3 +278,46 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     report = (res / "report.md").read_text()
     assert report.index("## The resolved tier") > report.index("## The paper's claims")
+
+
+def report_data(html):
+    """The data a `snakemake --report` page carries for its JavaScript app: its results (path -> name, labels,
+    caption, mime type, data URI), its categories (category -> subcategory -> paths) and its front page (the
+    HTML of workflow/report/workflow.rst), each a JSON literal on a line of its own (`var results = {...};`)."""
+    def var(name):
+        m = re.search(rf"^\s*var {name} = (?=[{{\"])", html, re.M)
+        assert m, f"no `var {name}` in the report"
+        return json.JSONDecoder().raw_decode(html, m.end())[0]
+    return var("results"), var("categories"), var("workflow_desc")
+
+
+def test_smoke_report(smoke, tmp_path):
+    """`snakemake --report` (one self-contained HTML file) holds every figure, table and section the study
+    directory has (the other smoke tests may have added the resolved tier, the map and the movies), each with
+    its rendered caption, in numbered categories whose first is the verdicts, the claims page its first entry
+    and the claims table on the front page."""
+    import base64
+    out = tmp_path / "report.html"
+    p = smk("--report", str(out), "-d", str(smoke), "--configfile", os.path.join(ROOT, "config", "smoke.yaml"))
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    results, categories, front = report_data(out.read_text())
+    res = smoke / "results"
+    made = {str(f.relative_to(smoke)) for pattern in ("figures/*.png", "tables/*.csv", "tables/*.nc", "movies/*",
+                                                       "sections/*.html") for f in res.glob(pattern)}
+    made.discard("results/sections/claims_front.html")          # the front page's table, inside workflow.rst
+    assert {f"results/figures/{n}.png" for n in SMOKE_FIGURES} <= made
+    missing = sorted(made - set(results))
+    assert not missing, f"made but not in the report: {missing}"
+    for path, entry in results.items():
+        assert entry["caption"].strip() and "System Message" not in entry["caption"], path
+        assert set(entry["labels"]) == {"result"}, path           # one label: no entries folded into toggles
+    assert "System Message" not in front
+    # the report's menu sorts the category names: the number in front of each sets the order
+    first = sorted(categories)[0]
+    assert first == "1. Verdicts" and all(re.match(r"\d\. ", c) for c in categories), sorted(categories)
+    entries = sorted((results[p]["labels"]["result"], p) for sub in categories[first].values() for p in sub)
+    assert entries[0][1] == "results/sections/claims.html" and "claim" in entries[0][0], entries
+    claims = base64.b64decode(results["results/sections/claims.html"]["data_uri"].split("base64,", 1)[1]).decode()
+    assert "<table" in claims and "a-signed" in claims and "deciding" in claims
+    # the front page opens with the verdicts table
+    assert "claim" in front and "<table" in front and front.index("a-signed") < front.index("The study.")

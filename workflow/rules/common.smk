@@ -76,10 +76,57 @@ def figure_files(name):
     return expand("results/figures/{name}.{ext}", name=name, ext=FIGFMT)
 
 
+# `snakemake --report results/report.html`: the outputs marked report() below, one caption per kind of output
+# in workflow/report/ (reStructuredText, rendered with the job's wildcards and the study config). Snakemake's
+# report lists the categories in alphabetical order: the number in front of each name sets that order, the
+# verdicts first (their table is also the report's front page, workflow/report/workflow.rst).
+REPORT_CATEGORY = {
+    "verdicts": "1. Verdicts",
+    "sweeps": "2. Sweeps",
+    "convergence": "3. Convergence",
+    "stability": "4. Stability",
+    "resolved": "5. Resolved tier",
+    "regime": "6. Regime map",
+    "electro": "7. Electrophysiology",
+    "pictures": "8. Pictures and movies",
+}
+
+
+def reported(path, caption, category, label, subcategory=None):
+    """`path` marked for the report: caption workflow/report/<caption>.rst, category REPORT_CATEGORY[category],
+    one label (a single label per entry: with two, Snakemake's report may fold entries into a toggle).
+    """
+    return report(
+        path,
+        caption=f"../report/{caption}.rst",
+        category=REPORT_CATEGORY[category],
+        subcategory=subcategory,
+        labels={"result": label},
+    )
+
+
+def figure_report(name, caption, category, label, subcategory=None):
+    """figure_files(name) with the PNG marked for the report (the PDF beside it stays a plain output)."""
+    png, pdf = figure_files(name)
+    return [reported(png, caption, category, label, subcategory), pdf]
+
+
 FIG = config["figures"]
 PICTURE_RUNS = [
     run_path(D, config["pictures"]["Wo"], 1.0) for D in config["pictures"]["D"]
 ]
+MOVIES = expand(
+    "results/movies/{run}.{ext}",
+    run=[os.path.basename(p)[:-3] for p in PICTURE_RUNS],
+    ext=config["pictures"]["movie_format"],
+)
+
+
+def existing_movies(wildcards):
+    """The movies made so far (`snakemake movies` is opt-in): rule all keeps them current and in the report."""
+    return existing(*MOVIES)
+
+
 FIGURE_NAMES = (
     ["fhn_waves", "geometry", "mean_ustar_vs_stiffness", "mean_ustar_vs_wo"]
     + (["pump_schematic", "pump_flow"] if PICTURE_RUNS else [])

@@ -3,7 +3,12 @@
 
 rule stimulus_table:
     output:
-        "results/tables/stimulus.csv",
+        reported(
+            "results/tables/stimulus.csv",
+            "stimulus",
+            "electro",
+            "table: the stimulus against its firing thresholds (stimulus.csv)",
+        ),
     log:
         "results/logs/stimulus.log",
     conda:

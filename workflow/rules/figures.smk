@@ -5,7 +5,9 @@ rule fig_fhn_waves:
     input:
         expand("results/fhn/D~{D}.nc", D=[fmt(D) for D in config["fhn_waves"]["D"]]),
     output:
-        figure_files("fhn_waves"),
+        figure_report(
+            "fhn_waves", "fhn_waves", "electro", "figure: FHN travelling waves per D"
+        ),
     log:
         "results/logs/figures/fhn_waves.log",
     conda:
@@ -22,7 +24,9 @@ rule fig_fhn_waves:
 
 rule fig_geometry:
     output:
-        figure_files("geometry"),
+        figure_report(
+            "geometry", "geometry", "pictures", "figure: geometry", "Pictures"
+        ),
     log:
         "results/logs/figures/geometry.log",
     conda:
@@ -42,7 +46,13 @@ rule fig_ustar_time:
     input:
         lambda wc: [run_path(wc.D, Wo, 1.0) for Wo in FIG["ustar_time_Wo"]],
     output:
-        figure_files("ustar_time_D~{D}"),
+        figure_report(
+            "ustar_time_D~{D}",
+            "ustar_time",
+            "sweeps",
+            "figure: U*(t) at D = {D}",
+            "U*(t) per D",
+        ),
     log:
         "results/logs/figures/ustar_time_D~{D}.log",
     conda:
@@ -63,7 +73,13 @@ rule fig_ustar_diff:
     input:
         lambda wc: [run_path(D, wc.Wo, 1.0) for D in FIG["ustar_diff_D"]],
     output:
-        figure_files("ustar_diff_Wo~{Wo}"),
+        figure_report(
+            "ustar_diff_Wo~{Wo}",
+            "ustar_diff",
+            "sweeps",
+            "figure: U*(t) at Wo = {Wo}",
+            "U*(t) per Wo",
+        ),
     log:
         "results/logs/figures/ustar_diff_Wo~{Wo}.log",
     conda:
@@ -84,7 +100,13 @@ rule fig_mean_ustar:
     input:
         table="results/tables/mean_velocity.csv",
     output:
-        figure_files("mean_ustar_vs_{axis}"),
+        figure_report(
+            "mean_ustar_vs_{axis}",
+            "mean_ustar",
+            "sweeps",
+            "figure: mean U* against {axis}",
+            "Mean U*",
+        ),
     log:
         "results/logs/figures/mean_ustar_vs_{axis}.log",
     wildcard_constraints:
@@ -106,8 +128,16 @@ rule fig_pump:
     input:
         PICTURE_RUNS,
     output:
-        schematic=figure_files("pump_schematic"),
-        flow=figure_files("pump_flow"),
+        schematic=figure_report(
+            "pump_schematic",
+            "pump_schematic",
+            "pictures",
+            "figure: pump schematic",
+            "Pictures",
+        ),
+        flow=figure_report(
+            "pump_flow", "pump_flow", "pictures", "figure: pump flow", "Pictures"
+        ),
     log:
         "results/logs/figures/pump.log",
     conda:
@@ -124,18 +154,16 @@ rule fig_pump:
 
 rule movies:
     input:
-        expand(
-            "results/movies/{run}.{ext}",
-            run=[os.path.basename(p)[:-3] for p in PICTURE_RUNS],
-            ext=config["pictures"]["movie_format"],
-        ),
+        MOVIES,
 
 
 rule movie:
     input:
         "results/runs/{run}.nc",
     output:
-        "results/movies/{run}.{ext}",
+        reported(
+            "results/movies/{run}.{ext}", "movie", "pictures", "movie: {run}", "Movies"
+        ),
     log:
         "results/logs/movies/{run}.{ext}.log",
     wildcard_constraints:
@@ -161,7 +189,20 @@ rule report:
         fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
         verification=VERIFICATION_FOR_REPORT,
     output:
-        "results/report.md",
+        md="results/report.md",
+        page=reported(
+            "results/sections/report.html",
+            "report_page",
+            "verdicts",
+            "report: every section of results/report.md",
+        ),
+        claims=reported(
+            "results/sections/claims.html",
+            "claims",
+            "verdicts",
+            "claims: the paper's claims, decided from the data",
+        ),
+        front="results/sections/claims_front.html",
     log:
         "results/logs/report.log",
     conda:

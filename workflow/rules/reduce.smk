@@ -9,8 +9,20 @@ rule reduce:
         fine=lambda wc: existing(FINE_TABLE) if VERIFICATION_FOR_REPORT else [],
         code=STATS_CODE,
     output:
-        csv="results/tables/mean_velocity.csv",
-        nc="results/tables/combined.nc",
+        csv=reported(
+            "results/tables/mean_velocity.csv",
+            "mean_velocity",
+            "sweeps",
+            "table: mean U* and its errors per run (mean_velocity.csv)",
+            "Mean U*",
+        ),
+        nc=reported(
+            "results/tables/combined.nc",
+            "combined",
+            "sweeps",
+            "table: the same as a NetCDF cube (combined.nc)",
+            "Mean U*",
+        ),
     log:
         "results/logs/reduce.log",
     conda:

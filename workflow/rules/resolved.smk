@@ -118,9 +118,25 @@ rule resolved_table:
             )
         ],
     output:
-        table="results/tables/resolved.csv",
+        table=reported(
+            "results/tables/resolved.csv",
+            "resolved_table",
+            "resolved",
+            "table: resolved value and error per point (resolved.csv)",
+        ),
         section="results/resolved.md",
-        figure=figure_files("mean_ustar_vs_wo_resolved"),
+        figure=figure_report(
+            "mean_ustar_vs_wo_resolved",
+            "mean_ustar_vs_wo_resolved",
+            "resolved",
+            "figure: mean U* against Wo at both tiers",
+        ),
+        html=reported(
+            "results/sections/resolved.html",
+            "resolved_section",
+            "resolved",
+            "section: the resolved tier (results/resolved.md)",
+        ),
     log:
         "results/logs/resolved/table.log",
     conda:

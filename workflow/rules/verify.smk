@@ -92,7 +92,12 @@ rule convergence_fine_table:
         runs=FINE_RUNS,
         code=STATS_CODE,
     output:
-        FINE_TABLE,
+        reported(
+            FINE_TABLE,
+            "convergence_fine",
+            "convergence",
+            "table: N = 512 added to the Wo <= 1 cases (convergence_fine.csv)",
+        ),
     log:
         "results/logs/convergence/fine_table.log",
     conda:
@@ -138,8 +143,31 @@ rule convergence_table:
     input:
         runs=CONV_RUNS,
         code=STATS_CODE,
-    output:
-        CONV_OUT,
+    output:  # the order of CONV_OUT (workflow/scripts/convergence.py writes them by position)
+        reported(
+            CONV_OUT[0],
+            "convergence",
+            "convergence",
+            "table: racetrack, N and dt refinement (convergence.csv)",
+        ),
+        reported(
+            CONV_OUT[1],
+            "convergence_fhn",
+            "convergence",
+            "table: FHN cable, dx and dt refinement (convergence_fhn.csv)",
+        ),
+        figure_report(
+            "work_precision",
+            "work_precision",
+            "convergence",
+            "figure: work precision, racetrack",
+        ),
+        figure_report(
+            "work_precision_fhn",
+            "work_precision_fhn",
+            "convergence",
+            "figure: work precision, FHN cable",
+        ),
     log:
         "results/logs/convergence/table.log",
     conda:
@@ -240,8 +268,31 @@ rule stability_table:
         cases=STAB_CASES,
         bisect=STAB_BISECT,
         membrane=STAB_MEMBRANE,
-    output:
-        STAB_OUT,
+    output:  # the order of STAB_OUT (workflow/scripts/stability_table.py writes them by position)
+        reported(
+            STAB_OUT[0],
+            "stability",
+            "stability",
+            "table: the extreme cases with dt auto (stability.csv)",
+        ),
+        reported(
+            STAB_OUT[1],
+            "stability_bisection",
+            "stability",
+            "table: largest stable fixed dt, racetrack (stability_bisection.csv)",
+        ),
+        reported(
+            STAB_OUT[2],
+            "stability_membrane",
+            "stability",
+            "table: largest stable fixed dt, membrane (stability_membrane.csv)",
+        ),
+        figure_report(
+            "stability",
+            "stability_figure",
+            "stability",
+            "figure: largest stable dt against stiffness",
+        ),
     log:
         "results/logs/stability/table.log",
     conda:

@@ -4,6 +4,7 @@ import logging
 from analysis.cable import electro_map
 from analysis.figures import regime_map as fig
 from analysis.tables import regime_map
+from analysis.verdicts import report_html
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, force=True)
 out = snakemake.output
@@ -18,6 +19,7 @@ for frame, path in ((df, out[0]), (tr, out[1]), (el, out[2])):
     frame.to_csv(path, index=False)
 with open(out[3], "w") as fh:
     fh.write(regime_map.section(df, tr, el, reach) + "\n")
+report_html.write(out[3], out.section, "heartpump: where the bifurcation is")
 fig.lines(df, tr, out[4:6])
 fig.grid(df, out[6:8])
 fig.electro(el, out[8:10])

@@ -11,6 +11,7 @@ from analysis.figures import mean_ustar
 from analysis.runs.beats import summary
 from analysis.tables.reduce import run_row
 from analysis.tier import estimate as resolved
+from analysis.verdicts import report_html
 from analysis.verdicts import tier_report as resolved_report
 from analysis.verification import errors
 
@@ -47,5 +48,6 @@ with open(snakemake.output.section, "w") as fh:
     # the whole study config (resolved by common.smk): the report prices runs with the tier's own run configs;
     # params.config (its `resolved:` section) makes a changed tier config rerun this rule
     fh.write(resolved_report.markdown(default, table, runs, snakemake.config, square) + "\n")
+report_html.write(snakemake.output.section, snakemake.output.html, "heartpump: the resolved tier")
 mean_ustar.vs_wo_tiers(snakemake.input.default, snakemake.output.table, list(snakemake.output.figure))
 logging.info("resolved tier: %d points from %d runs", len(table), len(runs))
