@@ -60,3 +60,26 @@ def test_a_whole_cell_is_the_same_run_and_half_a_cell_is_another(run_cli):
     scale = np.abs(u0).max()
     assert np.abs(u1 - u0).max() <= 1e-8 * scale          # a grid translation: round-off only
     assert np.abs(uh - u0).max() >= 1e-4 * scale           # a sub-grid position: another realisation
+
+
+def test_the_offset_set_and_a_level_of_several_offsets():
+    """OFFSETS: 0 first (the unshifted run), then distinct points of the cell; a level of K offsets is their mean
+    with 95 % half-width √((t(0.975, K−1)·s/√K)² + rms(s_i)²/K), by hand."""
+    import math
+    from scipy import stats
+    from analysis.tier.offsets import OFFSETS, level, offsets, spread
+    assert OFFSETS[0] == (0.0, 0.0) and len(set(OFFSETS)) == len(OFFSETS)
+    assert all(0 <= x < 1 and 0 <= y < 1 for x, y in OFFSETS) and offsets(4) == OFFSETS[:4]
+    with pytest.raises(ValueError, match="k must be"):
+        offsets(0)
+    m, e = [-0.0205, -0.0244, -0.0221, -0.0261], [0.001, 0.0, 0.0005, 0.001]
+    lv = level(m, e)
+    s = np.std(m, ddof=1)
+    assert lv["mean"] == pytest.approx(np.mean(m)) and lv["offset_sd"] == pytest.approx(s)
+    assert lv["error"] == pytest.approx(math.hypot(stats.t.ppf(0.975, 3) * s / 2, math.sqrt(np.mean(np.square(e)) / 4)))
+    assert level([0.1], [0.003]) == {"mean": 0.1, "offset_sd": pytest.approx(float("nan"), nan_ok=True),
+                                     "error": 0.003, "offsets": 1}
+    rows = [{"D": 0.1, "Wo": 1.0, "stiffness": 1.0, "N": 192, "offset": str(o), "mean_u_star": x,
+             "stat_error_u_star": y} for o, x, y in zip(OFFSETS, m, e)]
+    t = spread(rows).iloc[0]
+    assert t.offsets == 4 and t.range == pytest.approx(0.0056) and t.level_error95 == pytest.approx(lv["error"])
