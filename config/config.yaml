@@ -98,7 +98,14 @@ stability:
 # study's own beat rule; the N = 128 rung is the default study's run itself. Unlisted keys: their defaults
 # (config/README.md).
 resolved:
-  n: [128, 192, 288]                  # ratio 1.5: 80 / 120 / 180 rows in the fitted box; the fine points add 432
+  # four levels for every point: the least-squares error holds the limit in >= 98 % of synthetic 4-level ladders,
+  # while 3 levels cannot see a ladder that turns (analysis/README.md, coverage); 80 / 100 / 120 / 150 rows in the
+  # fitted box. Four sub-grid offsets at the two coarse levels, where the walls' position moves a mean most (sd
+  # 0.0098 at N = 128 and 0.0028 at 192, D = 0.1, Wo = 1), two at 192, one at 240. Estimated 4.08 core-h
+  # (python -m analysis.study.budget resolved), against 4.39 for the former 128/192/288 (+ 432) ladder.
+  n: [128, 160, 192, 240]
+  offsets: [4, 4, 2, 1]
+  fine: []                            # no rung beyond the ladder (a 240 -> 300 rung has no whole row count)
   stiffness_points:                   # the d-claims: D = 0.1, 1 at s = 2, 4 in the base and fixed-occlusion sweeps
     - {D: 0.1, stiffness: 2.0, variant: base}
     - {D: 0.1, stiffness: 4.0, variant: base}

@@ -44,6 +44,7 @@ resolved:                       # the resolved tier on a tiny ladder: the defaul
   D: [0.1, 100.0]
   Wo: [1.0]
   n: [64, 96]
+  offsets: [2, 1]               # two sub-grid positions at N = 64, one above
   fine: [{D: 100.0, Wo: 1.0}]
   replicate: [{D: 100.0, Wo: 1.0}]
   stiffness_points: [{D: 0.1, stiffness: 0.5, variant: fixed_occlusion}]

@@ -15,7 +15,8 @@ BASE = {"taylor_green": {"grid": {"n": 32}}, "ellipse": {"grid": {"n": 32}}, "fh
 # non-default values where the generic rule below would not give a valid one
 SPECIAL = {"grid.n": lambda base: base.get("grid", {}).get("n", 128) + 16, "grid.height": lambda base: 1.25,
            "time.dt": lambda base: 1e-4, "time.u_scale": lambda base: 2.0, "scene.muscle.k_m": lambda base: 3000.0,
-           "scene.fhn.dx": lambda base: 1.5, "time.dt_scale": lambda base: 0.5}
+           "scene.fhn.dx": lambda base: 1.5, "time.dt_scale": lambda base: 0.5,
+           "grid.offset": lambda base: [0.5, 0.25]}
 
 
 def other_value(spec):
@@ -93,8 +94,8 @@ def test_every_given_key_is_recorded_or_refused(name, key, spec):
 
 
 # the keys each scene does not read (no grid / no structure): refused when given, never silently dropped
-IGNORED = {"taylor_green": ["fluid.kernel", "output.markers", "output.markers_every", "time.safety"],
-           "fhn_cable": ["grid.n", "grid.length", "grid.height", "grid.layout", "grid.precision", "fluid.rho",
+IGNORED = {"taylor_green": ["fluid.kernel", "grid.offset", "output.markers", "output.markers_every", "time.safety"],
+           "fhn_cable": ["grid.n", "grid.length", "grid.height", "grid.layout", "grid.precision", "grid.offset", "fluid.rho",
                          "fluid.mu", "fluid.kernel", "fluid.mean_mode", "time.scheme", "time.cfl", "time.safety",
                          "time.u_scale", "output.fields", "output.fields_every", "output.markers",
                          "output.markers_every", "output.keep_last"],

@@ -135,6 +135,11 @@ STUDY = {
                             "(which keeps base time.t_end): each runs to the study's periodic-state rule "
                             "(scene.beats) and stops there, or here at the latest, marked not periodic; at least "
                             "scene.beats.min beats", lo=0, lo_open=True, units="T"),
+        "offsets": Spec("list", [1], "sub-grid positions of the walls per grid size (grid.offset from the fixed "
+                        "quasi-random set analysis/tier/offsets.OFFSETS, the first the unshifted run): one count per "
+                        "size of resolved.n, a shorter list repeating its last count, the fine rung taking the last; "
+                        "a level's value is the mean over its offsets and their spread enters its error", lo=1,
+                        hi=16),
         "replicate": Spec("records", [{"D": 100.0, "Wo": 1.0}, {"D": 100.0, "Wo": 3.0}],
                           "`fine` points that get a second realisation (perturbed initial wall, "
                           "statistics.perturbation) at their finest level: their spread is added to the point's "
@@ -188,7 +193,8 @@ def _whole(x):
 
 def integer_list_errors(cfg):
     """Grid-size lists hold whole numbers (int() would silently truncate 128.5 to 128)."""
-    lists = {"resolved.n": cfg["resolved"]["n"], "convergence.n": cfg["convergence"]["n"],
+    lists = {"resolved.n": cfg["resolved"]["n"], "resolved.offsets": cfg["resolved"]["offsets"],
+             "convergence.n": cfg["convergence"]["n"],
              "convergence.fine_n": cfg["convergence"]["fine_n"], "stability.membrane.n": cfg["stability"]["membrane"]["n"]}
     lists.update({f"convergence.cases[{i}].n": c["n"] for i, c in enumerate(cfg["convergence"]["cases"]) if c["n"]})
     return [f"{key}: must be a list of whole numbers (grid sizes) (got {list(v)!r}; bad items "

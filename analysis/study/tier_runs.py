@@ -21,6 +21,7 @@ from analysis.study.grid import (
     sweep_table,
     variant_set,
 )
+from analysis.tier.offsets import offsets
 
 BASE = "base"
 
@@ -44,6 +45,19 @@ def levels(res):
     n = [int(x) for x in res["n"]]
     fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
     return {p: n + ([next_rung(n)] if _is_fine(res, p, fine) else []) for p in points(res)}
+
+
+def offset_counts(res, ns):
+    """The number of sub-grid offsets at each grid size of a point's ladder `ns` (resolved.offsets: one per size
+    of resolved.n, the last repeated for the rest and the fine rung)."""
+    k = [int(x) for x in res["offsets"]] or [1]
+    return [k[min(i, len(k) - 1)] for i in range(len(ns))]
+
+
+def runs(res):
+    """[(point, n, i), ...]: every tier run, i the index of its sub-grid offset in analysis.tier.offsets.OFFSETS
+    (0: unshifted)."""
+    return [(p, n, i) for p, ns in levels(res).items() for n, k in zip(ns, offset_counts(res, ns)) for i in range(k)]
 
 
 def _is_fine(res, point, fine):
@@ -76,10 +90,13 @@ def keys(cfg, n):
     return out
 
 
-def config(cfg, point, n, replicate=False):
-    """Raw solver config of the tier run of `point` at grid size n (its second realisation: replicate)."""
+def config(cfg, point, n, replicate=False, offset=0):
+    """Raw solver config of the tier run of `point` at grid size n (its second realisation: replicate; its
+    sub-grid position: offset, an index into analysis.tier.offsets.OFFSETS)."""
     variant, D, Wo, s = point
     extra = keys(cfg, n)
+    if offset:
+        extra["grid.offset"] = list(offsets(int(offset) + 1)[-1])
     if replicate:
         extra.update(variant_set(cfg, REPLICATE))
     return run_config(cfg, D, Wo, s, extra, variant=RESOLVED if variant == BASE else variant)
@@ -90,9 +107,12 @@ def _name(point):
     return f"{variant}/D~{fmt(D)}_Wo~{fmt(Wo)}_stiffness~{fmt(s)}"
 
 
-def path(cfg, point, n):
-    """The file of the tier run of `point` at n: the default study's own file at its default N and box."""
+def path(cfg, point, n, offset=0):
+    """The file of the tier run of `point` at n: the default study's own file at its default N and box; a
+    shifted run (offset index >= 1) has its own."""
     variant, D, Wo, s = point
+    if offset:
+        return f"results/resolved/runs/{_name(point)}_n~{int(n)}_offset~{int(offset)}.nc"
     if is_default_run(cfg, n):
         sub = "" if variant == BASE else f"{variant}/"
         return f"results/runs/{sub}D~{fmt(D)}_Wo~{fmt(Wo)}_stiffness~{fmt(s)}.nc"

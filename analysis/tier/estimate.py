@@ -37,7 +37,7 @@ def estimate(ns, means, stat_errors=0.0, dt_error=0.0):
     errors: one per level, or one number for all): the `analysis.verification.uncertainty.estimate` dict plus
     resolution_error (its non-statistical part), dt_error and error (the sum of all three)."""
     u = uncertainty.estimate(ns, means, stat_errors)
-    u["resolution_error"] = u["error"] - u["stat_error"]
+    u["resolution_error"] = u["band"]
     u["dt_error"] = float(dt_error)             # NaN (no convergence case bounds the point): error unknown
     u["error"] = u["error"] + u["dt_error"]
     return u

@@ -96,7 +96,7 @@ def estimate(ns, means, stat_errors=0.0):
     """The finest level's value and its 95 % error from a ladder (any order of levels). Returns a dict: value,
     error, fs, order (of the chosen fit; NaN for fixed-order fits with two terms), model (the chosen fit:
     free / h / h2 / h+h2 / formal with two or three levels), weighted, epsilon, sigma, data_range, phi0,
-    stat_error (the statistical part of the error), levels_used, checks (a short text)."""
+    band (the error's discretisation part), stat_error (its statistical part), levels_used, checks."""
     order = np.argsort(-np.asarray(ns, float))                  # finest first
     n_arr = np.asarray(ns, float)[order]
     phi = np.asarray(means, float)[order]
@@ -113,7 +113,7 @@ def estimate(ns, means, stat_errors=0.0):
         diff = float(np.max(np.abs(np.diff(phi))))
         band = FS_HIGH * diff / (r**FORMAL_ORDER - 1)
         stat = float(np.sqrt(np.sum(s95**2)))                 # every level's noise can move the differences
-        out.update(error=band + stat, fs=FS_HIGH, order=math.nan, model="formal", weighted=False,
+        out.update(error=band + stat, band=band, fs=FS_HIGH, order=math.nan, model="formal", weighted=False,
                    epsilon=band / FS_HIGH, sigma=math.nan, phi0=math.nan, stat_error=stat,
                    checks=f"{len(phi)} levels: Fs {FS_HIGH:g} at the formal order {FORMAL_ORDER:g} on the largest "
                           f"neighbour difference {diff:.3g}")
@@ -136,7 +136,7 @@ def estimate(ns, means, stat_errors=0.0):
     gap = abs(float(phi[0]) - float(chosen["fitted"][0]))
     band = fs * eps + sigma + gap if sigma < rng else FS_HIGH * (sigma / max(rng, 1e-300)) * (eps + sigma + gap)
     stat = math.hypot(s1, chosen["phi0_noise95"])
-    out.update(error=band + stat, fs=fs, order=p, model=chosen["model"], weighted=chosen["weighted"],
+    out.update(error=band + stat, band=band, fs=fs, order=p, model=chosen["model"], weighted=chosen["weighted"],
                epsilon=eps, sigma=sigma, phi0=chosen["phi0"], stat_error=stat,
                checks=f"fit {chosen['model']}{' weighted' if chosen['weighted'] else ''} (free order p = {p:.2f}); "
                       f"sigma {sigma:.3g} {'<' if sigma < rng else '>='} data range {rng:.3g}; Fs {fs:g}")

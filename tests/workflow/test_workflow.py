@@ -256,7 +256,12 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     known = t[np.isfinite(t.stat_error)]
     assert (known.error_u_star >= known.resolution_error + known.stat_error).all()
     tier_files = sorted(p.name for p in (res / "resolved" / "runs").rglob("*.nc"))
-    assert not [f for f in tier_files if f.endswith("_n~64.nc")] and len(tier_files) == 4   # 64: the study's own
+    assert not [f for f in tier_files if f.endswith("_n~64.nc")] and len(tier_files) == 4 + 3   # 64: the study's own
+    # resolved.offsets [2, 1]: one shifted run per point at N = 64, averaged into that level
+    assert sorted(t.offsets) == ["2/1", "2/1", "2/1/1"]
+    shifted = res / "resolved" / "runs" / "base" / "D~0.1_Wo~1.0_stiffness~1.0_n~64_offset~1.nc"
+    with xr.open_dataset(shifted) as ds:
+        assert json.loads(ds.attrs["config"])["grid"]["offset"] == [0.5, 0.333333]
     with xr.open_dataset(res / "resolved" / "runs" / "base" / "D~100.0_Wo~1.0_stiffness~1.0_n~144.nc") as ds:
         assert grid_cells(ds) == (144, 144)
         assert json.loads(ds.attrs["config"])["scene"]["beats"]["min"] == 1            # the study's beat rule

@@ -183,6 +183,10 @@ def tier_run_config(wc):
     return tier.config(config, tier_point(wc), int(wc.n))
 
 
+def tier_offset_config(wc):
+    return tier.config(config, tier_point(wc), int(wc.n), offset=int(wc.offset))
+
+
 def tier_replicate_config(wc):
     return tier.config(config, tier_point(wc), int(wc.n), replicate=True)
 

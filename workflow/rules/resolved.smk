@@ -1,14 +1,14 @@
 # The resolved tier (`snakemake resolved`, opt-in): the claims' points at Wo <= 3 on a grid ladder, each run to
-# the study's own periodic-state rule, a grid-convergence estimate per point (analysis/tier/estimate.py), the claims
+# the study's own periodic-state rule (at K sub-grid offsets per level: resolved.offsets), a least-squares
+# uncertainty per point (analysis/tier/estimate.py), the claims
 # decided from them beside the default tier. The rung at the default N in the study's box is the default
 # study's own run (analysis/study/tier_runs.py: one simulation, one file).
 from analysis.study import tier_runs as tier
 
 RES = config["resolved"]
 RES_LEVELS = tier.levels(RES)
-RES_RUNS = {
-    tier.path(config, p, n): list(p) for p, ns in RES_LEVELS.items() for n in ns
-}
+# every tier run: each point at each grid size and each of its sub-grid offsets (resolved.offsets)
+RES_RUNS = {tier.path(config, p, n, i): list(p) for p, n, i in tier.runs(RES)}
 RES_REPLICATES = {
     tier.replicate_path(p, n): list(p) for p, n in tier.replicates(RES).items()
 }
@@ -47,6 +47,30 @@ rule resolved_run:
         mem_mb=lambda wc: memory_mb(tier_run_config(wc)),
     params:
         solver=tier_run_config,
+    script:
+        "../scripts/simulate.py"
+
+
+rule resolved_offset_run:
+    output:
+        "results/resolved/runs/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}_offset~{offset}.nc",
+    log:
+        "results/logs/resolved/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}_offset~{offset}.log",
+    benchmark:
+        "results/benchmarks/resolved/{variant}/D~{D}_Wo~{Wo}_stiffness~{stiffness}_n~{n}_offset~{offset}.tsv"
+    wildcard_constraints:
+        n=r"\d+",
+        offset=r"[1-9]\d*",
+    priority: estimated(tier_offset_config)
+    conda:
+        "../envs/heartpump.yaml"
+    threads: RES["threads"]
+    resources:
+        runtime=lambda wc: request_minutes(tier_offset_config(wc)),
+        est_core_s=estimated(tier_offset_config),
+        mem_mb=lambda wc: memory_mb(tier_offset_config(wc)),
+    params:
+        solver=tier_offset_config,
     script:
         "../scripts/simulate.py"
 
@@ -110,10 +134,11 @@ rule resolved_table:
             os.path.join(workflow.basedir, "analysis", f)
             for f in (
                 "tier/estimate.py",
+                "tier/offsets.py",
                 "verdicts/tier_report.py",
                 "verdicts/tiers.py",
                 "verdicts/claims.py",
-                "verification/gci.py",
+                "verification/uncertainty.py",
                 "study/tier_runs.py",
             )
         ],

@@ -24,6 +24,7 @@ def rows_of(paths, points=None, **extra):
         row, _ = run_row(path)
         with xr.open_dataset(path) as ds:
             row["_raw"] = json.loads(ds.attrs["config"])
+            row["offset"] = str(row["_raw"].get("grid", {}).get("offset", [0.0, 0.0]))   # its sub-grid position
             if path.startswith("results/runs/"):
                 row["three_beat_mean"] = resolved.third_beat_mean(summary(ds)["beat_mean_u_star"])
         if points:
