@@ -87,6 +87,7 @@ def test_bad_tier_configs_are_refused_naming_the_key():
     assert "resolved.n: must be strictly increasing" in errors({"n": [256, 128]})
     ladder = resolve_study({**BASE, "resolved": {**BASE["resolved"], "n": [128, 160, 192, 240], "fine": [], "replicate": []}})
     assert ladder["resolved"]["n"] == [128, 160, 192, 240] and tier.next_rung([192, 240]) == 300
+    assert tier.next_rung([192, 240], 0.625) == 320               # 300 gives 187.5 rows: the next whole one
     msg = errors({"height": 0.5})                                       # 0.45 of structure + 0.1 clearance
     assert "resolved (n 128, height 0.5)" in msg and "grid.height" in msg
 

@@ -22,14 +22,21 @@ from analysis.study.grid import (
     variant_set,
 )
 from analysis.tier.offsets import offsets
+from solver.grid import fft_friendly, y_cells
 
 BASE = "base"
 
 
-def next_rung(ns):
-    """The next grid size of a ladder at the ratio of its last two sizes (one size: doubled)."""
+def next_rung(ns, height="auto", length=1.0):
+    """The next grid size of a ladder at the ratio of its last two sizes (one size: doubled), raised to the first
+    size whose x cells and, in a box of `height`, y rows are whole and FFT-friendly (primes 2, 3, 5, 7)."""
     ns = [int(x) for x in ns]
-    return ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
+    n = ns[-1] * ns[-1] // ns[-2] if len(ns) > 1 else 2 * ns[-1]
+    while True:
+        ny, whole = (n, True) if height == "auto" else y_cells(n, length, height)
+        if fft_friendly(n) and whole and fft_friendly(ny):
+            return n
+        n += 1
 
 
 def points(res):
@@ -44,7 +51,7 @@ def levels(res):
     """{point: [n, ...]}: every point on resolved.n, the `fine` base points one rung further."""
     n = [int(x) for x in res["n"]]
     fine = {(float(p["D"]), float(p["Wo"])) for p in res["fine"]}
-    return {p: n + ([next_rung(n)] if _is_fine(res, p, fine) else []) for p in points(res)}
+    return {p: n + ([next_rung(n, res["height"])] if _is_fine(res, p, fine) else []) for p in points(res)}
 
 
 def offset_counts(res, ns):

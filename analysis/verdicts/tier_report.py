@@ -44,11 +44,11 @@ def deciding_runs(v, table, study):
             if not len(r):
                 continue
             r = r.iloc[0]
-            n = tier_runs.next_rung(str(r.levels).split("/"))
+            n = tier_runs.next_rung(str(r.levels).split("/"), study["resolved"]["height"])
             seconds += cost.estimate_seconds(tier_runs.config(study, point, n))
             need.append(f"{'' if variant == 'base' else variant + ' '}D={D:g} Wo={Wo:g}"
                         f"{'' if s == 1.0 else f' s={s:g}'} at N={n} (error now {r.error_u_star:.3f}, of which "
-                        f"GCI {r.get('resolution_error', math.nan):.3f})")
+                        f"resolution {r.get('resolution_error', math.nan):.3f})")
         if need:
             rows.append({"claim": claim, "runs that would decide it": "; ".join(need),
                          "estimated core-hours": round(seconds / 3600, 1)})
