@@ -1,11 +1,13 @@
 """Statistics of a run's mean and its waveform measures: batch-means coverage, peak counts, spectral share,
 backflow share, and the error attached to every tabulated mean."""
 import math
+import os
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from conftest import ROOT
 from analysis.verification.errors import attach, case_errors, dt_errors, resolution_error
 from analysis.runs.waveform import backflow_fraction, count_peaks, hf_power_fraction, phase_average
 from analysis.runs.beats import batch_means, t975
@@ -115,7 +117,7 @@ def test_the_finest_convergence_data_replace_the_n_path():
     from analysis.verification.convergence import richardson
     from analysis.verification.errors import with_fine
     means = [0.13 - 0.016, 0.13 - 0.004, 0.13 - 0.001]
-    p, lim = richardson(means)
+    p, lim = richardson(means, [128, 256, 512])
     fine = pd.DataFrame({"case": "D=100, Wo=1", "D": 100.0, "Wo": 1.0, "level": [128, 256, 512], "N": [128, 256, 512],
                          "mean_u_star": means, "err_mean_vs_richardson": [abs(m - lim) for m in means]})
     cases = case_errors(with_fine(conv_table(), fine), 128)
@@ -137,3 +139,29 @@ def test_statistical_case_error_includes_the_uncertainty_of_the_difference():
     cases = case_errors(conv, 128).set_index("case")
     assert cases.loc["D=100, Wo=10", "error"] == pytest.approx(0.3 + 0.3)      # |Δ| + hypot(0.18, 0.24)
     assert cases.loc["D=100, Wo=1", "error"] == pytest.approx(0.01 + 0.006)    # periodic: no extra term
+
+
+@pytest.mark.parametrize("ns", [[128, 192, 288], [128, 192, 256]])
+def test_richardson_takes_the_ladders_own_ratios(ns):
+    """phi = 0.1 + 3/N: order 1 and the limit 0.1 on a ratio-1.5 ladder and on one of unequal ratios (a
+    ratio-2 formula gives 0.1078 on 128/192/256)."""
+    from analysis.verification.convergence import richardson
+    p, lim = richardson([0.1 + 3.0 / n for n in ns], ns)
+    assert p == pytest.approx(1.0, abs=1e-9) and lim == pytest.approx(0.1, abs=1e-12)
+
+
+def test_study_run_lengths_are_beats_of_the_study_frequency():
+    """A study at f = 0.554 per time unit (config/ciona.yaml's Ciona heart, SI seconds): a 3-beat convergence
+    run lasts 3/f, a quarter-beat stability probe 0.25/f; at the default f = 1 the times are the beat counts."""
+    import yaml
+    from analysis.study.grid import beat_period, convergence_case
+    from analysis.study.plan import resolve_study
+    cfg = resolve_study(yaml.safe_load(open(os.path.join(ROOT, "config", "ciona.yaml"))))
+    f = cfg["base"]["scene"]["frequency"]
+    assert f == pytest.approx(0.554, abs=1e-3) and beat_period(cfg) == pytest.approx(1 / f)
+    case = {"beats": 3, "n": [], "dt_factors": [], "statistics": None}
+    keys = convergence_case({**cfg, "convergence": {**cfg["convergence"], "beats": 3}}, case, 128)["keys"]
+    assert keys["time.t_end"] == pytest.approx(3 / f) and keys["scene.beats.min"] == 3
+    default = resolve_study(yaml.safe_load(open(os.path.join(ROOT, "config", "config.yaml"))))
+    assert beat_period(default) == 1.0
+    assert convergence_case(default, case, 128)["keys"]["time.t_end"] == 3.0

@@ -2,10 +2,12 @@
 config resolved by analysis.study.plan.resolve_study: every default filled)."""
 import copy
 import itertools
+import math
 
 import pandas as pd
 
 from solver.config import COMMON
+from solver.scenes import SCENES
 
 AXES = ("D", "Wo", "stiffness")
 SCENE_KEY = {"D": "D", "Wo": "womersley", "stiffness": "stiffness"}
@@ -99,3 +101,24 @@ def picture_set(config, point, variant="base"):
 def default_n(cfg):
     """The default grid size of the study: base grid.n, else the solver's default."""
     return int(cfg["base"].get("grid", {}).get("n", COMMON["grid"]["n"].default))
+
+
+def beat_period(cfg):
+    """One beat of the study's racetrack in its own time unit: 1 / base scene.frequency (the racetrack's
+    default when the base does not set it). Run lengths the study counts in beats are times of this many."""
+    f = cfg["base"].get("scene", {}).get("frequency", SCENES["racetrack"].SCHEMA["frequency"].default)
+    return 1.0 / float(f)
+
+
+def convergence_case(cfg, case, n_default):
+    """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n, dt_factors,
+    beats and statistics replace convergence's own); the run length is `beats` beats of scene.frequency."""
+    conv = cfg["convergence"]
+    beats = float(case["beats"] or conv["beats"])
+    levels = sorted({(int(n), fmt(1.0)) for n in case["n"] or conv["n"]}
+                    | {(n_default, fmt(f)) for f in case["dt_factors"] or conv["dt_factors"]})
+    keys = {"time.t_end": beats * beat_period(cfg), "scene.beats.min": math.ceil(beats),
+            "scene.beats.average": 1}
+    if case["statistics"]:
+        keys["scene.beats.statistics"] = case["statistics"]
+    return {"levels": levels, "keys": keys, "beats": beats}

@@ -9,6 +9,7 @@ import pandas as pd
 import xarray as xr
 
 from analysis.runs.beats import summary
+from analysis.verification.gci import observed_order
 from solver.fhn import Cable, FHNParams, auto_dx
 
 PHASES = 400
@@ -33,15 +34,19 @@ def last_beat(path):
                 float(a["dt"]), per_beat, int(cfg["grid"]["threads"]), str(a["stat_method"]))
 
 
-def richardson(values, ratio=2.0):
-    """Observed order and extrapolated limit from the last three values of a sequence refined by `ratio`."""
+def richardson(values, levels):
+    """Observed order and extrapolated limit from the last three values of a sequence on refinement `levels`
+    (grid sizes, or 1/dt: increasing with refinement; any ratios, Celik's q(p) term: analysis.verification.gci).
+    Outside the asymptotic range (not monotone and converging, or an order above MAX_ORDER) no extrapolation:
+    the finest value stands."""
     if len(values) < 3:
         return math.nan, values[-1]
-    a, b, c = values[-3:]
-    if (b - c) == 0 or not 1.0 < (a - b) / (b - c) <= ratio**MAX_ORDER:
-        return math.nan, c           # not in the asymptotic range: no extrapolation, the finest value stands
-    p = math.log(abs((a - b) / (b - c))) / math.log(ratio)
-    return p, c + (c - b) / (ratio**p - 1)
+    (a, b, c), n = values[-3:], [float(x) for x in levels[-3:]]
+    p, s = observed_order((a, b, c), n)
+    if not (s > 0 and abs(c - b) < abs(b - a) and 0 < p <= MAX_ORDER):
+        return math.nan, c
+    r = n[2] / n[1]
+    return p, c + (c - b) / (r**p - 1)
 
 
 def table(entries):
@@ -58,7 +63,7 @@ def table(entries):
     for (case, path), g in df.groupby(["case", "path"], sort=False):
         g = g.sort_values("level")
         means = list(g.mean_u_star)
-        p, ext = richardson(means)
+        p, ext = richardson(means, list(g.level))
         fine = g.iloc[-1]
         for _, r in g.iterrows():
             l2 = np.linalg.norm(r["_wave"] - fine["_wave"]) / max(np.linalg.norm(fine["_wave"]), 1e-30)
@@ -100,7 +105,8 @@ def fhn_table(D_values, dx_values, dt_values, dt_ref=0.025):
                 speeds.append(s)
                 rows.append({"case": f"fhn D={D:g}", "path": path, "level": level, "dx": dx, "dt": dt,
                              "wall_time_s": wall, "front_speed": s})
-            p, ext = richardson([x for x in speeds if np.isfinite(x)])
+            ok = [(1.0 / v, x) for v, x in zip(values, speeds) if np.isfinite(x)]     # refinement: 1/dx, 1/dt
+            p, ext = richardson([x for _, x in ok], [lv for lv, _ in ok])
             for r in rows[-len(values):]:
                 r.update(err_vs_finest=abs(r["front_speed"] - speeds[-1]) / abs(speeds[-1]),
                          err_vs_richardson=abs(r["front_speed"] - ext) / abs(ext), observed_order=p)

@@ -10,7 +10,7 @@ from analysis.study import tier_runs as tier
 from analysis.study.cost import estimate_seconds, memory_mb, request_minutes
 from analysis.study.grid import fmt, run_config, sweep_table, variant_table
 from analysis.verification.stability import rubber_band
-from analysis.study.grid import default_n
+from analysis.study.grid import beat_period, convergence_case, default_n
 from analysis.study.plan import resolve_study
 from solver.schema import ConfigError
 
@@ -139,24 +139,6 @@ FIGURES = [f for n in FIGURE_NAMES for f in figure_files(n)]
 def existing(*paths):
     """The paths that exist now: optional inputs produced by opt-in targets (regime_map, convergence_fine)."""
     return [p for p in paths if os.path.exists(p)]
-
-
-def conv_case(conv, case, n_default):
-    """One convergence case: its (N, dt factor) levels and the solver keys of its runs (per-case n,
-    dt_factors, beats and statistics replace the global ones)."""
-    beats = float(case["beats"] or conv["beats"])
-    levels = sorted(
-        {(int(n), fmt(1.0)) for n in case["n"] or conv["n"]}
-        | {(n_default, fmt(f)) for f in case["dt_factors"] or conv["dt_factors"]}
-    )
-    keys = {
-        "time.t_end": beats,
-        "scene.beats.min": int(math.ceil(beats)),
-        "scene.beats.average": 1,
-    }
-    if case["statistics"]:
-        keys["scene.beats.statistics"] = case["statistics"]
-    return {"levels": levels, "keys": keys, "beats": beats}
 
 
 def conv_config(wc):

@@ -4,7 +4,8 @@ STAB = config["stability"]
 N_DEFAULT = default_n(config)
 CONV_CASE_LIST = CONV["cases"]
 CONV_CASES = {
-    (fmt(c["D"]), fmt(c["Wo"])): conv_case(CONV, c, N_DEFAULT) for c in CONV_CASE_LIST
+    (fmt(c["D"]), fmt(c["Wo"])): convergence_case(config, c, N_DEFAULT)
+    for c in CONV_CASE_LIST
 }
 if len(CONV_CASES) < len(CONV_CASE_LIST):
     raise ValueError(
@@ -207,7 +208,10 @@ rule stability_case:
             wc.D,
             wc.Wo,
             wc.s,
-            {"time.t_end": float(STAB["beats"]), "scene.beats.min": 1000},
+            {
+                "time.t_end": float(STAB["beats"]) * beat_period(config),
+                "scene.beats.min": 1000,
+            },
         ),
     script:
         "../scripts/stability.py"
