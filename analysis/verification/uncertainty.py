@@ -12,9 +12,11 @@ With four or more levels (Eça & Hoekstra):
   scatter σ = √(Σ nw_i (φ_i − φ_fit,i)² / (n − n_par)), data range Δφ = (φ_max − φ_min)/(n − 1);
 * the free-order fit (the weighting of smaller σ) is used when its order is 0.5 ≤ p ≤ P_FREE_MAX; above it
   the smaller-σ of the h and h² fits; below 0.5 (or no fit with p > 0) the smaller-σ of the h, h² and h + h² fits;
-* first-order adaptation: the discretisation error ε = |φ_fit(h₁) − φ₀| is never taken below the h fit's
-  (a higher-order fit narrows the band only by agreeing with it), and Fs = 1.25 only when the order is within
-  FS_ORDER of the formal order 1 and σ < Δφ, else Fs = 3;
+* first-order adaptation: the discretisation error ε = |φ_fit(h₁) − φ₀| is the largest among the fits the
+  levels' own noise cannot reject (χ² of the residuals at 95 %: that choice, the free order, αh^0.5, αh,
+  α₁h + α₂h²), so a higher-order fit narrows the band only when the data reject the first-order ones; a choice
+  the data reject gives way to the kept fit of least σ. Fs = 1.25 only when the order is within FS_ORDER of the
+  formal order 1 and σ < Δφ, else Fs = 3;
 * U = Fs·ε + σ + |φ₁ − φ_fit(h₁)| when σ < Δφ, else 3(σ/Δφ)(ε + σ + |φ₁ − φ_fit(h₁)|).
 
 With two or three levels no order is trusted: Fs = 3 at the formal order on the largest neighbour difference of
@@ -64,7 +66,7 @@ def _fit(name, h, phi, weighted, noise_sd):
         grid = np.geomspace(0.05, 8.0, 60)
         k = int(np.argmin([ssr(p) for p in grid]))
         lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
-        p = float(minimize_scalar(ssr, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6}).x)
+        p = float(minimize_scalar(ssr, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12}).x)
         powers, n_par = (p,), 3
     else:
         powers = MODELS[name]
@@ -128,9 +130,11 @@ def estimate(ns, means, stat_errors=0.0):
     else:
         chosen = _best([_fit(m, h, phi, w, sd) for m in ("h", "h2", "h+h2") for w in (False, True)])
     # first-order adaptation: the error is the largest among the error models the data cannot reject
-    models = free + [_fit(m, h, phi, w, sd) for m in ("h^0.5", "h", "h+h2") for w in (False, True)]
+    models = [chosen] + free + [_fit(m, h, phi, w, sd) for m in ("h^0.5", "h", "h+h2") for w in (False, True)]
     kept = [f for f in models if not _rejects(f, phi, sd)] or models
-    eps = max([chosen["epsilon"]] + [f["epsilon"] for f in kept])
+    eps = max(f["epsilon"] for f in kept)
+    if chosen not in kept:                      # the data reject Eça & Hoekstra's choice: the best kept fit
+        chosen = _best(kept)
     sigma, rng = chosen["sigma"], out["data_range"]
     fs = FS_LOW if (math.isfinite(p) and abs(p - FORMAL_ORDER) <= FS_ORDER and sigma < rng) else FS_HIGH
     gap = abs(float(phi[0]) - float(chosen["fitted"][0]))
