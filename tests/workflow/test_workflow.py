@@ -95,7 +95,7 @@ def test_bad_sweep_config_refused(tmp_path):
                                           ("{n: [128.5, 257]}", "resolved.n: must be a list of whole numbers"),
                                           ("{beats: 3.0}", "resolved.beats: unknown key"),   # the former fixed beats
                                           ("{finer_t_end: 0.5}", "resolved.finer_t_end: 0.5 cuts the beat rule short"),
-                                          ("{n: [176, 264]}", "resolved (n 176, height 0.625)"),   # 110 rows: 11
+                                          ("{n: [176, 264], height: 0.625}", "resolved (n 176, height 0.625)"),   # 110 rows: 11
                                           ("{replicate: [{D: 1.0, Wo: 1.0}]}", "resolved.replicate[0]"),
                                           ("{stiffness_points: [{D: 0.1, stiffness: 2.0, variant: x}]}",
                                            "resolved.stiffness_points[0].variant")])
