@@ -34,6 +34,12 @@ def offsets(k):
     return OFFSETS[:k]
 
 
+def offset_index(offset):
+    """The index in OFFSETS of an offset (a pair, or its str as a run file's config records it); -1 if none."""
+    pair = tuple(round(float(x), 6) for x in str(offset).strip("[]() ").split(","))
+    return OFFSETS.index(pair) if pair in OFFSETS else -1
+
+
 def level(means, stat_errors):
     """A level from its K offsets' runs: the offset mean, and its 95 % half-width from the offsets' spread
     (t(0.975, K−1)·s/√K; with one offset, the run's own statistical error) and the runs' statistical errors
@@ -51,7 +57,8 @@ def level(means, stat_errors):
 
 def spread(rows):
     """rows: dicts with D, Wo, stiffness, N, offset, mean_u_star, stat_error_u_star (one per run). One row per
-    point and N: the offsets' mean, standard deviation, range, and the runs' median statistical error."""
+    point and N: the offsets' mean, standard deviation, range, the runs' median statistical error, the level's 95 %
+    error, and the values in the order of OFFSETS."""
     df = pd.DataFrame(rows)
     out = []
     for (D, Wo, s, n), g in df.groupby(["D", "Wo", "stiffness", "N"]):
@@ -59,5 +66,6 @@ def spread(rows):
         out.append({"D": D, "Wo": Wo, "stiffness": s, "N": n, "offsets": len(g), "mean": lv["mean"],
                     "offset_sd": lv["offset_sd"], "range": float(np.ptp(g.mean_u_star)),
                     "median_stat_error": float(np.median(g.stat_error_u_star)), "level_error95": lv["error"],
-                    "values": " / ".join(f"{x:+.4f}" for x in g.sort_values("offset").mean_u_star)})
+                    "values": " / ".join(f"{x:+.4f}" for x in g.assign(i=g.offset.map(offset_index))
+                                         .sort_values("i").mean_u_star)})
     return pd.DataFrame(out)
