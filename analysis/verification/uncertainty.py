@@ -10,7 +10,7 @@ that claim on synthetic ladders with a known φ₀ and decided every choice belo
 With four or more levels (Eça & Hoekstra):
 * fits φ₀ + αh^p (p free), φ₀ + αh, φ₀ + αh², φ₀ + α₁h + α₂h², each unweighted and weighted (w_i ∝ 1/h_i);
   scatter σ = √(Σ nw_i (φ_i − φ_fit,i)² / (n − n_par)), data range Δφ = (φ_max − φ_min)/(n − 1);
-* the free-order fit (the weighting of smaller σ) is used when its order is 0.5 ≤ p ≤ P_FREE_MAX; above it
+* the free-order fit (the weighting of smaller σ) is used when its order is in P_FREE (0.5 ≤ p ≤ 2); above it
   the smaller-σ of the h and h² fits; below 0.5 (or no fit with p > 0) the smaller-σ of the h, h² and h + h² fits;
 * first-order adaptation: the discretisation error ε = |φ_fit(h₁) − φ₀| is the largest among the fits the
   levels' own noise cannot reject (χ² of the residuals at 95 %: that choice, the free order, αh^0.5, αh,
@@ -133,7 +133,7 @@ def estimate(ns, means, stat_errors=0.0):
     models = [chosen] + free + [_fit(m, h, phi, w, sd) for m in ("h^0.5", "h", "h+h2") for w in (False, True)]
     kept = [f for f in models if not _rejects(f, phi, sd)] or models
     eps = max(f["epsilon"] for f in kept)
-    if chosen not in kept:                      # the data reject Eça & Hoekstra's choice: the best kept fit
+    if not any(f is chosen for f in kept):     # the data reject Eça & Hoekstra's choice: the best kept fit
         chosen = _best(kept)
     sigma, rng = chosen["sigma"], out["data_range"]
     fs = FS_LOW if (math.isfinite(p) and abs(p - FORMAL_ORDER) <= FS_ORDER and sigma < rng) else FS_HIGH
