@@ -231,9 +231,26 @@ def test_heartpump_run_without_fields_exits_2(tmp_path, capsys):
 def test_a_beat_the_frames_do_not_cover_has_no_mean():
     """A run that stopped (or is still running) inside beat 2 gives beat 2 no mean, not a mean of its part."""
     from analysis.peers.ciona_measures import beat_means
-    tb = np.arange(0, 2, 1 / 50)                   # 100 frames: beats 0 and 1 whole
-    x = np.where(tb < 1, 1.0, 3.0)
+    tb = np.arange(0, 101) / 50                    # t = 0 … 2: beats (0, 1] and (1, 2] whole
+    x = np.where(tb <= 1, 1.0, 3.0)
     assert beat_means(tb, x, 2) == [1.0, 3.0]
     part = tb < 1.84                               # 92 % of the run
     m = beat_means(tb[part], x[part], 2)
     assert m[0] == 1.0 and np.isnan(m[1])
+
+
+def test_both_codes_beats_hold_the_same_frames():
+    """U = 1 + 4 cos 2πt (beats), 50 frames per beat. heartpump writes t = 0 and its last step, with a clock
+    summed step by step (here 2T − 1e-12); the C its first frame one step in and none at its end. The former
+    windows [b, b + 1) gave heartpump's beat 2 51 frames, t = T and t ≈ 2T both, and a mean of 1.078; the C's
+    1.000. Beats (b, b + 1] give both 50 frames and the exact mean 1 (a whole period of equally spaced samples)."""
+    from analysis.peers.ciona_measures import beat_means
+    u = lambda t: 1 + 4 * np.cos(2 * np.pi * t)
+    hp = np.arange(101) / 50
+    hp[-1] -= 1e-12
+    c = np.arange(100) / 50 + 1 / 131250                   # one C step in, 50 frames per beat, ending before 2T
+    for t in (hp, c):
+        assert beat_means(t, u(t), 2) == pytest.approx([1.0, 1.0], abs=1e-4)
+        assert beat_means(t, np.ones_like(t), 2, np.sum) == [50.0, 50.0]
+    old = u(hp[(hp >= 1) & (hp < 2)])
+    assert old.size == 51 and old.mean() == pytest.approx(1.078, abs=1e-3)

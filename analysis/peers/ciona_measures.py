@@ -86,15 +86,21 @@ def station_fraction(flex_outer0, straight):
     return (flex_outer0[:, 0] - a0) / length
 
 
+WINDOW_TOL = 1e-6      # beats: a clock summed step by step lands within this of a beat's end
+
+
 def beat_means(tb, x, beats, reduce=np.mean):
-    """reduce (mean) of x over the frames of each whole beat b (tb in [b, b + 1) beats), b = 0 … beats − 1;
-    nan for a beat the frames do not cover (no frame, or the last frame more than 1.5 frame intervals before the
-    beat's end: a run that stopped, or is still running, inside the beat)."""
+    """reduce (mean) of x over the frames of each whole beat b: tb in (b, b + 1] beats, b = 0 … beats − 1 (within
+    WINDOW_TOL, so a frame at the beat's end that a summed clock puts a round-off early still belongs to it, and
+    a frame at its start to the beat before). Both codes' beats then hold the same number of frames: heartpump
+    records t = 0 and its last step, the C its first frame after a step and none at its end. nan for a beat the
+    frames do not cover (no frame, or the last frame more than 1.5 frame intervals before the beat's end: a run
+    that stopped, or is still running, inside the beat)."""
     x, tb = np.asarray(x), np.asarray(tb)
     spacing = float(np.median(np.diff(tb))) if tb.size > 1 else np.inf
     out = []
     for b in range(int(beats)):
-        inside = (tb >= b) & (tb < b + 1)
+        inside = (tb > b + WINDOW_TOL) & (tb <= b + 1 + WINDOW_TOL)
         covered = inside.any() and tb.max() >= b + 1 - 1.5 * spacing
         out.append(float(reduce(x[inside])) if covered else float("nan"))
     return out
