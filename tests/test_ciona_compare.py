@@ -35,17 +35,20 @@ def c_walls(lay, squeeze=0.0):
     return np.stack([d1, d2, d12, d22], 1)
 
 
-def write_c_dir(path, frames, n=N, lay=LAY, u_top=1e-3, squeeze=(0.0, 0.5), time_log=None):
+def write_c_dir(path, frames, n=N, lay=LAY, u_top=1e-3, squeeze=(0.0, 0.5), time_log=None, shear=0.0):
     """A C-format run directory: per frame a blank line, then rows i of n values v[i*n + j] ('%g\\t'); the
-    along-tube velocity v = -u_top (the wave's direction on the top straight) everywhere."""
+    along-tube velocity v = -u_top (the wave's direction on the top straight) everywhere, or, with `shear`,
+    -u_top (1 + shear (c - c_top)/d) across the tube (c = d1 = i h; c_top the top straight's centre line)."""
     path.mkdir()
     dt_frame = 1 / cm.FREQUENCY / 50
     with open(path / "velv_valveless_test", "w") as fv, open(path / "velu_valveless_test", "w") as fu, \
             open(path / "markers_valveless_test", "w") as fm:
         for k in range(frames):
             t = k * dt_frame + lay.dt
-            for fh, val in ((fv, -u_top), (fu, 0.0)):
-                fh.write("\n" + "".join("\t".join(f"{val:g}" for _ in range(n)) + "\t\n" for _ in range(n)))
+            h, c_top = cm.BOX / n, lay.corner + 2 * cm.R_OUTER - 0.5 * cm.DIAMETER
+            v_row = [-u_top * (1 + shear * (i * h - c_top) / cm.DIAMETER) for i in range(n)]   # row i: c = i h
+            for fh, rows in ((fv, v_row), (fu, [0.0] * n)):
+                fh.write("\n" + "".join("\t".join(f"{val:.12g}" for _ in range(n)) + "\t\n" for val in rows))
             walls = c_walls(lay, squeeze[k % len(squeeze)])
             fm.write("\n" + "".join(f"{a:g}\t{b:g}\t{c:g}\t{d:g}\t{t:g}\n" for a, b, c, d in walls))
     if time_log:
@@ -182,9 +185,10 @@ def test_elapsed_seconds_of_time_logs(tmp_path):
     assert elapsed_seconds(str(p)) is None
 
 
-def hp_run(path, u_top=1e-3, frames=3):
+def hp_run(path, u_top=1e-3, frames=3, shear=0.0):
     """A synthetic heartpump run file of the mirror's geometry (N = 64: walls from racetrack_geometry, the
-    along-tube velocity −u_top everywhere, frames at the C's frame interval)."""
+    along-tube velocity −u_top everywhere, or −u_top (1 + shear (y − y_top)/d) across the tube, frames at the
+    C's frame interval)."""
     import xarray as xr
     from solver.scenes.racetrack_geometry import Geometry
     sc = cm.mirror_scene(N)
@@ -197,7 +201,9 @@ def hp_run(path, u_top=1e-3, frames=3):
              + ["rigid_inner"] * int((~geo.inner_flex).sum()) + ["flexible_inner"] * int(geo.inner_flex.sum()))
     t = np.arange(frames) / (50 * cm.FREQUENCY)
     cfg = {"grid": {"n": N, "length": L, "layout": "collocated"}, "scene": {**sc, "type": "racetrack"}}
-    ds = xr.Dataset({"velocity_x": (("field_time", "y", "x"), np.full((frames, N, N), -u_top)),
+    y_top = float(geo.section[:, 1].mean())                  # the top straight's centre line
+    u_y = -u_top * (1 + shear * (np.arange(N) * h - y_top) / cm.DIAMETER)                  # node y_j = j h
+    ds = xr.Dataset({"velocity_x": (("field_time", "y", "x"), np.broadcast_to(u_y[None, :, None], (frames, N, N))),
                      "X": (("marker_time", "point"), np.repeat(P[None, :, 0], frames, 0)),
                      "Y": (("marker_time", "point"), np.repeat(P[None, :, 1], frames, 0)),
                      "group": (("point",), np.array(group)), "u_star": (("time",), np.zeros(frames))},
@@ -254,3 +260,24 @@ def test_both_codes_beats_hold_the_same_frames():
         assert beat_means(t, np.ones_like(t), 2, np.sum) == [50.0, 50.0]
     old = u(hp[(hp >= 1) & (hp < 2)])
     assert old.size == 51 and old.mean() == pytest.approx(1.078, abs=1e-3)
+
+
+def test_a_sheared_field_reads_the_same_in_both_codes(tmp_path):
+    """The along-tube velocity varying linearly across the tube (zero at neither wall): the section mean is its
+    value on the centre line, in both codes. A reader that swapped x and y (a transposed field) would read the
+    profile along the tube instead, at the section's a, and give (a_mid − c_top)/d times another value."""
+    hp = hp_run(tmp_path / "hp.nc", shear=1.0)
+    c = write_c_dir(tmp_path / "c", 3, shear=1.0)
+    assert main(["--c-dir", str(c), "--heartpump-run", str(hp), "--n", str(N), "--out", str(tmp_path / "o")]) == 0
+    r = json.loads((tmp_path / "o" / f"ciona_compare_n{N}.json").read_text())
+    for code in ("C", "heartpump"):
+        assert r[code]["u_star"][1] == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-4), code
+    # the planted defect: the same files with the field transposed give another U*
+    from analysis.peers.ciona_read import read_heartpump
+    from analysis.peers.ciona_measures import section_ustar, top_section
+    fr = read_heartpump(str(hp))
+    sec = top_section(fr.outer[0], fr.inner[0])
+    good = section_ustar(fr.along, fr.h, sec, fr.d, fr.f)[1]
+    swapped = section_ustar(np.swapaxes(fr.along, 1, 2), fr.h, sec, fr.d, fr.f)[1]
+    assert good == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-4)
+    assert abs(swapped - good) > 0.1 * abs(good)
