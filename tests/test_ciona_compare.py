@@ -208,7 +208,8 @@ def hp_run(path, u_top=1e-3, frames=3, shear=0.0):
                      "Y": (("marker_time", "point"), np.repeat(P[None, :, 1], frames, 0)),
                      "group": (("point",), np.array(group)), "u_star": (("time",), np.zeros(frames))},
                     coords={"field_time": t, "marker_time": t, "time": t},
-                    attrs={"config": json.dumps(cfg), "wall_time_s": 10.0, "steps": 300, "seconds_per_step": 0.002,
+                    attrs={"config": json.dumps(cfg), "wall_time_s": 10.0, "startup_s": 2.0, "steps": 300,
+                           "seconds_per_step": 0.002,
                            "dt": cm.Layout(N).dt})
     ds.to_netcdf(path)
     return path
@@ -223,7 +224,10 @@ def test_heartpump_reader_and_the_same_answer_as_the_c(tmp_path):
     for code in ("C", "heartpump"):
         assert r[code]["u_star"][1] == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-5)
         assert r[code]["section_width_over_d"] == pytest.approx(1.0, rel=1e-4)
-    assert r["heartpump"]["s_per_beat"] == pytest.approx(0.002 * cm.STEPS_PER_BEAT)
+    # the same steps timed on both sides: heartpump's loop with its first step and its start-up, as the C's
+    # whole-process wall (not seconds_per_step, which leaves the first step out)
+    assert r["heartpump"]["ms_per_step"] == pytest.approx(1e3 * (10.0 + 2.0) / 300)
+    assert r["heartpump"]["s_per_beat"] == pytest.approx((10.0 + 2.0) / 300 * cm.STEPS_PER_BEAT)
     assert r["heartpump"]["peak_occlusion"] == pytest.approx(0.0, abs=1e-12)
 
 

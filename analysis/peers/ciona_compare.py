@@ -39,7 +39,7 @@ ROWS = [("mean U* beat 1", "mean_u_star_beat", 0, "{:+.4f}"), ("mean U* beat 2",
         ("tube area (max − min)/mean", "area_range_over_mean", None, "{:.4f}"),
         ("tube area max/min", "area_max_over_min", None, "{:.4f}"),
         ("section width (inner to outer wall) / d", "section_width_over_d", None, "{:.4f}"),
-        ("ms per step", "ms_per_step", None, "{:.3f}"), ("wall s per beat", "s_per_beat", None, "{:.1f}")]
+        ("ms per step (start-up included in both)", "ms_per_step", None, "{:.3f}"), ("wall s per beat", "s_per_beat", None, "{:.1f}")]
 
 
 def value(m, key, idx):

@@ -162,9 +162,11 @@ def read_heartpump(path):
         pick = lambda *names: P[:, np.isin(g, names)]                                          # noqa: E731
         a0 = 0.5 * cfg["grid"]["length"] - 0.5 * sc["straight_length"]
         attrs = ds.attrs
-        timing = {"wall_s": float(attrs["wall_time_s"]), "steps": int(attrs["steps"]),
-                  "ms_per_step": 1e3 * float(attrs["seconds_per_step"]),
-                  "source": "run attribute seconds_per_step (first step, numba compilation, excluded)"}
+        wall = float(attrs["wall_time_s"]) + float(attrs.get("startup_s", 0.0))
+        timing = {"wall_s": wall, "steps": int(attrs["steps"]), "ms_per_step": 1e3 * wall / int(attrs["steps"]),
+                  "source": "run attributes (wall_time_s + startup_s) / steps: the time loop with its first step "
+                            "and the scene build, as the C's whole-process wall includes its start-up (only the "
+                            "interpreter's own start is outside)"}
         own = (ds.time.values, ds.u_star.values) if "u_star" in ds.variables else None
         fr = Frames("heartpump", tm, along, h, pick("rigid_outer", "flexible_outer"),
                     pick("rigid_inner", "flexible_inner"), pick("flexible_outer"), pick("flexible_inner"),
