@@ -1,4 +1,6 @@
 """Grid convergence index (Roache 1998), by the procedure of Celik et al. 2008 (J. Fluids Eng. 130, 078001).
+Its observed order serves `convergence.richardson`; the GCI itself is the former tier rule, kept as the reference
+the coverage bench rejects (tests/test_uncertainty.py); the tier's error is `uncertainty.estimate`.
 
 On levels refined by a constant ratio r (grid sizes N₁ < N₂ < N₃, means φ₁, φ₂, φ₃; φ₃ the finest):
 
