@@ -72,16 +72,13 @@ DERIVED = {
 }
 
 
-def unit_system(runs):
-    """The unit system the runs were written in (their `unit_system` attribute; files without one are
-    non-dimensional)."""
-    systems = set()
-    for path in runs:
-        with xr.open_dataset(path) as ds:
-            systems.add(ds.attrs.get("unit_system", "nondimensional"))
+def unit_system(df):
+    """The unit system the table's runs were written in (their `unit_system` column, from each file's attribute;
+    files without one are non-dimensional)."""
+    systems = set(df["unit_system"]) if "unit_system" in df and len(df) else {"nondimensional"}
     if len(systems) > 1:
         raise ValueError(f"runs in several unit systems ({', '.join(sorted(systems))}): one table needs one")
-    return systems.pop() if systems else "nondimensional"
+    return systems.pop()
 
 
 def column_attrs(formula, long_name, system):
@@ -106,6 +103,7 @@ def run_row(path):
         row.update({k: float(a[k]) if k in a else np.nan for k in COLUMNS})
         row["stop_reason"], row["stat_method"] = a["stop_reason"], a["stat_method"]
         row["git_commit"] = a.get("git_commit", "unknown")          # the code the run was made with
+        row["unit_system"] = a.get("unit_system", "nondimensional")
         t, u = ds.time.values, ds.u_star.values
         n, first = int(a["beats_used"]), int(a["mean_first_beat"])
         T = 1.0 / cfg["scene"]["frequency"]
@@ -133,7 +131,7 @@ def reduce(runs, csv_path, nc_path, convergence=None, n_default=128, convergence
     os.makedirs(os.path.dirname(csv_path), exist_ok=True)
     df.to_csv(csv_path, index=False)
     b = df[df.variant == "base"]
-    system = unit_system(runs)
+    system = unit_system(df)
     ds = xr.Dataset(
         {k: ("run", b[k].values.astype(float), column_attrs(u, ln, system)) for k, (u, ln) in {**COLUMNS, **DERIVED}.items()},
         coords={"D": ("run", b.D.values), "Wo": ("run", b.Wo.values), "stiffness": ("run", b.stiffness.values)})
