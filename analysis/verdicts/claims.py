@@ -8,11 +8,13 @@ renders that as a markdown table (x: the verdict table or the results table).
 Rows: the finest N per (variant, D, Wo, stiffness); variant "base" and stiffness 1 unless a claim says
 otherwise (no `variant` column: all rows base; no `stiffness` column: all rows stiffness 1). The error of a
 mean is `error_u_star` (else resolution_error + stat_error_u_star, else unknown). A comparison of two means is
-decided when the difference exceeds the summed errors; within them, with an unknown (NaN) error, or with a
+decided when the difference exceeds the summed errors (at the resolved tier, where `evaluate(paired=...)` is
+given the tier's runs: when their paired difference exceeds its own error, analysis/tier/paired.py); within them, with an unknown (NaN) error, or with a
 point whose `reproducible` == 0 it is open. Quantities without an error estimate (spectral fraction, backflow
 fraction) are decided only beyond a stated factor. A claim made per Wo (or per D) is contradicted if any Wo is
 decidedly against, supported if all are decidedly for, else unresolved.
 """
+import contextvars
 import math
 from itertools import combinations
 
@@ -34,6 +36,9 @@ WO_D_SWEEP_FIGS = (0.1, 1.0, 10.0)     # Wo of the paper's D = 0.1 / D = 100 tim
 WO_DIFF_FIGS = (0.1, 10.0)             # Wo of the paper's figure comparing D (Fig. HT_Electro_Wo_diff)
 PEAKS = {"forward_peaks": {0.1: 2, 10.0: 1}, "backward_peaks": {0.1: 1, 10.0: 2}}   # (f)
 WORD = {FOR: "for", AGAINST: "against"}
+
+
+_PAIRED = contextvars.ContextVar("paired", default=None)   # evaluate(paired=...): terms -> paired estimate
 
 
 class Missing(Exception):
@@ -85,12 +90,31 @@ def _blocked(*rows):
     return "not reproducible: " + ", ".join(bad) if bad else None
 
 
-def _decide(diff, err, blocked=None):
+def decide(diff, err, blocked=None):
     """Outcome of "diff > 0" given its error: FOR / AGAINST when |diff| > err, else OPEN with the reason."""
     why = blocked or ("value missing" if not np.isfinite(diff) else "error unknown" if not np.isfinite(err) else None)
     if why:
         return OPEN, why
     return (FOR, "for") if diff > err else (AGAINST, "against") if -diff > err else (OPEN, "within errors")
+
+
+def _compare(terms, blocked=None):
+    """Outcome of "Σ w·f(U*) > 0" over terms (row, weight, magnitude; f = |·| where magnitude). Per point: the
+    sum with the errors summed, Σ |w|·err. Where evaluate was given a paired estimate (the resolved tier's runs
+    share grid and sub-grid offset, analysis/tier/paired.py) and it covers the rows, the paired difference and
+    its own error decide. Returns (outcome, reason, numbers: per_point, per_point_error, paired, paired_error)."""
+    f = lambda r, mag: abs(float(r.mean_u_star)) if mag else float(r.mean_u_star)
+    diff = sum(w * f(r, mag) for r, w, mag in terms)
+    err = sum(abs(w) * float(r.err) for r, w, _ in terms)
+    pair = _PAIRED.get()
+    p = pair([((r.variant, float(r.D), float(r.Wo), float(r.stiffness)), w, mag) for r, w, mag in terms]) \
+        if pair else None
+    nums = {"per_point": diff, "per_point_error": err, "paired": math.nan, "paired_error": math.nan}
+    if p is None:
+        return (*decide(diff, err, blocked), nums)
+    nums.update(paired=p["value"], paired_error=p["error"])
+    o, why = decide(p["value"], p["error"], blocked)
+    return o, f"{why}; paired Δ={_pm(p['value'], p['error'])} vs per point {_pm(diff, err)}", nums
 
 
 def _decide_ratio(x, y, factor, blocked=None):
@@ -122,13 +146,14 @@ def _point(r):
 
 
 def _finish(parts):
-    """parts: (outcome, text) or (outcome, text, rows the comparison read). Returns the verdict, the deciding
-    text and the comparisons: one dict per part with its outcome (FOR / OPEN / AGAINST), text and points (the
-    rows it read: variant, D, Wo, stiffness, value, error; empty when a run was missing)."""
+    """parts: (outcome, text), (outcome, text, rows the comparison read) or (..., rows, numbers of `_compare`).
+    Returns the verdict, the deciding text and the comparisons: one dict per part with its outcome (FOR / OPEN /
+    AGAINST), text, points (the rows it read: variant, D, Wo, stiffness, value, error; empty when a run was
+    missing) and, for a difference of means, its numbers per point and paired (`_compare`; else empty)."""
     if not parts:
         raise Missing("no runs the rule can use")
-    comps = [{"outcome": p[0], "text": p[1], "points": [_point(r) for r in (p[2] if len(p) > 2 else [])]}
-             for p in parts]
+    comps = [{"outcome": p[0], "text": p[1], "points": [_point(r) for r in (p[2] if len(p) > 2 else [])],
+              "numbers": p[3] if len(p) > 3 else {}} for p in parts]
     return _verdict([p[0] for p in parts]), "; ".join(p[1] for p in parts), comps
 
 
@@ -141,10 +166,11 @@ def claim_a(t, magnitude):
         if top.empty or others.empty:
             continue
         a = top.iloc[0]
-        res = [(*_decide(val(a) - val(b), a.err + b.err, _blocked(a, b)), b) for _, b in others.iterrows()]
-        o, why, b = min(res, key=lambda x: (x[0], -val(x[2])))   # the worst case decides; ties: largest other
+        res = [(*_compare([(a, 1.0, magnitude), (b, -1.0, magnitude)], _blocked(a, b)), b)
+               for _, b in others.iterrows()]
+        o, why, nums, b = min(res, key=lambda x: (x[0], -val(x[3])))   # the worst case decides; ties: largest other
         parts.append((o, f"Wo={Wo:g}: {lab}(100)={_pm(val(a), a.err)} vs {'best other ' if o == FOR else ''}"
-                         f"D={b.D:g} {_pm(val(b), b.err)} [{why}]", [a, b]))
+                         f"D={b.D:g} {_pm(val(b), b.err)} [{why}]", [a, b], nums))
     return _finish(parts)
 
 
@@ -154,10 +180,10 @@ def claim_b(t):
         lo, hi = _get(t, D_DSP, Wo), _get(t, D_PERISTALTIC, Wo)
         if lo is None or hi is None:
             continue
-        o, why = _decide(LITTLE_FRACTION * abs(hi.mean_u_star) - abs(lo.mean_u_star),
-                         lo.err + LITTLE_FRACTION * hi.err, _blocked(lo, hi))
+        o, why, nums = _compare([(hi, LITTLE_FRACTION, True), (lo, -1.0, True)], _blocked(lo, hi))
         parts.append((o, f"Wo={Wo:g}: |U*(0.1)|={_pm(abs(lo.mean_u_star), lo.err)} vs {LITTLE_FRACTION:g}|U*(100)|="
-                         f"{_pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]", [lo, hi]))
+                         f"{_pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]", [lo, hi],
+                      nums))
     return _finish(parts)
 
 
@@ -169,8 +195,9 @@ def claim_c(t, magnitude):
     if not near.any():
         raise Missing(f"no D=100 run with Wo in [{PEAK_WO / PEAK_WO_FACTOR:.2g}, {PEAK_WO * PEAK_WO_FACTOR:.2g}]")
     p = max((r for _, r in g[near].iterrows()), key=val)
-    parts = [(_decide(val(p) - val(r), p.err + r.err, _blocked(p, r)), r) for _, r in g[~near].iterrows()]
-    parts = [(o, f"Wo={r.Wo:g}: {_pm(val(r), r.err)} [{why}]", [p, r]) for (o, why), r in parts]
+    parts = [(_compare([(p, 1.0, magnitude), (r, -1.0, magnitude)], _blocked(p, r)), r)
+             for _, r in g[~near].iterrows()]
+    parts = [(o, f"Wo={r.Wo:g}: {_pm(val(r), r.err)} [{why}]", [p, r], nums) for (o, why, nums), r in parts]
     verdict, text, comps = _finish(parts)
     return verdict, f"peak near {PEAK_WO:g}: Wo={p.Wo:g} {_pm(val(p), p.err)}; " + text, comps
 
@@ -192,12 +219,12 @@ def claim_d_gain(t, variant, magnitude):
             parts.append((OPEN, f"D={D:g}: no stiffness-1, D=100 or stiffness > 1 run at Wo={Wo:g}"))
             continue
         thr, e_thr = GAIN_FRACTION * abs(peri.mean_u_star), GAIN_FRACTION * peri.err
-        res = [(*_decide(thr - (val(r) - val(ref)), r.err + ref.err + e_thr, _blocked(r, ref, peri)), r)
-               for _, r in up.iterrows()]
-        o, why, r = min(res, key=lambda x: (x[0], -val(x[2])))
+        res = [(*_compare([(peri, GAIN_FRACTION, True), (r, -1.0, magnitude), (ref, 1.0, magnitude)],
+                          _blocked(r, ref, peri)), r) for _, r in up.iterrows()]
+        o, why, nums, r = min(res, key=lambda x: (x[0], -val(x[3])))
         parts.append((o, f"D={D:g} Wo={Wo:g}: gain at s={r.stiffness:g} "
                          f"{_pm(val(r) - val(ref), r.err + ref.err)} vs {GAIN_FRACTION:g}|U*(100)|={_pm(thr, e_thr)}"
-                         f" [{why}]", [r, ref, peri]))
+                         f" [{why}]", [r, ref, peri], nums))
     return _finish(parts)
 
 
@@ -339,25 +366,38 @@ def _claims():
     return out
 
 
-def evaluate(df):
+def evaluate(df, paired=None):
     """Verdict per claim for a results table (one row per run, columns of mean_velocity.csv).
+
+    paired: None, or a callable terms -> paired estimate (analysis.tier.paired.provider: the resolved tier's
+    runs, which share grid and sub-grid offset). Given one, a claim comparing means decides on the paired
+    difference where it covers the points, and says both numbers; else on the per-point errors summed.
 
     Returns a DataFrame with columns claim, statement, rule, verdict, deciding, comparisons. A claim whose
     columns or runs are missing is "unresolved" and its `deciding` says what is missing (comparisons: empty).
     `comparisons` holds the data behind `deciding` (`_finish`): what decided, and which runs would decide
     what is open, are read from it, never from the text."""
     t, rows = _prepare(df), []
-    for cid, statement, rule, needs, fn in _claims():
-        miss = [c for c in needs if c not in df.columns]
-        try:
-            if miss:
-                raise Missing("missing column " + ", ".join(miss))
-            verdict, deciding, comps = fn(t)
-        except Missing as exc:
-            verdict, deciding, comps = UNRESOLVED, str(exc), []
-        rows.append({"claim": cid, "statement": statement, "rule": rule, "verdict": verdict, "deciding": deciding,
-                     "comparisons": comps})
+    token = _PAIRED.set(paired)
+    try:
+        for cid, statement, rule, needs, fn in _claims():
+            rows.append(_one(df, t, cid, statement, rule, needs, fn))
+    finally:
+        _PAIRED.reset(token)
     return pd.DataFrame(rows, columns=["claim", "statement", "rule", "verdict", "deciding", "comparisons"])
+
+
+def _one(df, t, cid, statement, rule, needs, fn):
+    """One claim's row of `evaluate`: its rule run on the prepared table t, or unresolved with what is missing."""
+    miss = [c for c in needs if c not in df.columns]
+    try:
+        if miss:
+            raise Missing("missing column " + ", ".join(miss))
+        verdict, deciding, comps = fn(t)
+    except Missing as exc:
+        verdict, deciding, comps = UNRESOLVED, str(exc), []
+    return {"claim": cid, "statement": statement, "rule": rule, "verdict": verdict, "deciding": deciding,
+            "comparisons": comps}
 
 
 def markdown(df):

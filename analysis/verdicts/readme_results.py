@@ -13,6 +13,7 @@ import re
 import numpy as np
 import pandas as pd
 
+from analysis.tier import paired
 from analysis.verdicts import claims, tiers
 from analysis.verdicts.report import replicated_sentence
 from analysis.verdicts.tier_report import tiers_table
@@ -98,7 +99,7 @@ def stale(report, fresh, where):
                          "report: rerun snakemake before quoting it)")
 
 
-def block(df, report, resolved=None):
+def block(df, report, resolved=None, resolved_runs=None):
     n = ",".join(map(str, sorted(set(df.N))))
     legend = "; ".join(x for x in [not_periodic(df), "† the two realisations disagree", "‡ resolution error unknown "
                                    "(no convergence case at this Wo; statistical only)"] if x)
@@ -110,7 +111,7 @@ def block(df, report, resolved=None):
         out += [replicated_sentence(df), ""]
     stale(section(report, "The paper's claims, decided from the data"), claims.markdown(df), "claims")
     if resolved is not None and len(resolved):
-        v = tiers.verdicts(df, resolved)
+        v = tiers.verdicts(df, resolved, None if resolved_runs is None else paired.provider(resolved_runs, resolved))
         table = tiers_table(v)
         stale(subsection(report, "The claims at both tiers"), table, "claims at both tiers")
         ladders = sorted({str(x) for x in resolved.levels}, key=len)
@@ -140,10 +141,12 @@ def update(readme, results):
     report = open(os.path.join(results, "report.md")).read()
     res_csv = os.path.join(results, "tables", "resolved.csv")
     resolved = pd.read_csv(res_csv) if os.path.exists(res_csv) else None
+    runs_csv = os.path.join(results, "tables", "resolved_runs.csv")
+    resolved_runs = pd.read_csv(runs_csv) if os.path.exists(runs_csv) else None
     text = open(readme).read()
     if BEGIN not in text or END not in text:
         raise SystemExit(f"{readme}: markers {BEGIN!r} ... {END!r} not found")
-    new = text[:text.index(BEGIN)] + block(df, report, resolved) + text[text.index(END) + len(END):]
+    new = text[:text.index(BEGIN)] + block(df, report, resolved, resolved_runs) + text[text.index(END) + len(END):]
     tmp = readme + ".tmp"
     with open(tmp, "w") as fh:
         fh.write(new)

@@ -15,6 +15,7 @@ import pandas as pd
 from analysis.study import cost
 from analysis.study import tier_runs
 from analysis.study.grid import RESOLVED, run_config
+from analysis.tier import paired
 from analysis.verdicts import tiers
 from solver.config import resolve
 
@@ -177,7 +178,7 @@ def tiers_table(v):
 
 def markdown(default, table, runs, study, square=None):
     cfg = study["resolved"]
-    v = tiers.verdicts(default, table)
+    v = tiers.verdicts(default, table, paired.provider(runs, table))
     mv = tiers.moved(default, table)
     n_fine = sorted(set(table.n_finest))
     dh = [float(runs[runs.N == n].cells_across_tube.median()) for n in cfg["n"]]
@@ -236,6 +237,17 @@ def markdown(default, table, runs, study, square=None):
               tiers_table(v), "", tiers.changed_sentence(v), "",
               "Deciding numbers at the resolved tier:", ""]
     lines += [f"- {r.claim}: {r.resolved_deciding}" for r in v[v.covered].itertuples()] + [""]
+    pt = tiers.paired_table(v)
+    if len(pt):
+        lines += ["### Paired differences", "",
+                  "Each comparison of means at the resolved tier, as the difference of the points with their errors "
+                  "summed (per point) and as the ladder of the difference itself (paired: at every N and sub-grid "
+                  "offset the points' runs share the grid and the walls' position, so the part of the grid error "
+                  "they share cancels; `analysis/tier/paired.py`). The paired difference decides where it exists; "
+                  "the dt error and the realisations' spread are added unpaired.", "",
+                  pt.to_markdown(index=False), "",
+                  f"{int((pt['per point gives'] != pt['decided']).sum())} of {len(pt)} comparisons decide otherwise "
+                  "on the paired difference than on the per-point errors.", ""]
     dec = deciding_runs(v, table, study)
     if len(dec):
         lines += ["### What would decide the claims still open at Wo <= 3", "",

@@ -1,10 +1,12 @@
 """The paper's claims at both tiers: the default table's verdicts per regime beside the resolved tier's, which
 verdicts the resolution changed and why, and how far it moved each point's mean."""
 import numpy as np
+import pandas as pd
 
 from analysis.tier.estimate import CHAOTIC_MIN_WO, TIER_MAX_WO
 from analysis.verdicts import claims
 
+WORDS = {claims.FOR: "for", claims.AGAINST: "against", claims.OPEN: "open"}
 REGIMES = {f"Wo <= {TIER_MAX_WO:g}": lambda t: t[t.Wo <= TIER_MAX_WO + 1e-9],
            f"Wo >= {CHAOTIC_MIN_WO:g}": lambda t: t[t.Wo >= CHAOTIC_MIN_WO - 1e-9]}
 
@@ -19,12 +21,13 @@ def default_verdicts(default):
     return base
 
 
-def verdicts(default, resolved):
+def verdicts(default, resolved, paired=None):
     """Per claim: the verdict at the default tier (all Wo and per regime) and at the resolved tier (per regime
     it covers), with the resolved tier's deciding numbers. Columns: claim, default, default Wo <= 3,
-    default Wo >= 10, resolved Wo <= 3, resolved_deciding, changed."""
+    default Wo >= 10, resolved Wo <= 3, resolved_deciding, changed. paired: the tier's paired estimate
+    (analysis.tier.paired.provider): the resolved tier's comparisons of means are decided on paired differences."""
     base = default_verdicts(default)
-    res = claims.evaluate(REGIMES["Wo <= 3"](resolved))
+    res = claims.evaluate(REGIMES["Wo <= 3"](resolved), paired=paired)
     base = base.merge(res[["claim", "verdict", "deciding", "comparisons"]].rename(
         columns={"verdict": "resolved Wo <= 3", "deciding": "resolved_deciding",
                  "comparisons": "resolved_comparisons"}), on="claim")
@@ -44,6 +47,28 @@ def open_points(comparisons):
     decide the claim."""
     return sorted({(p["variant"], p["D"], p["Wo"], p["stiffness"]) for c in comparisons
                    if c["outcome"] == claims.OPEN for p in c["points"]})
+
+
+def paired_table(v):
+    """Per comparison of means at the resolved tier: its claim, the points, the difference per point (errors
+    summed) and paired (analysis/tier/paired.py), each with the outcome it gives, and the one that decided."""
+    rows = []
+    for r in v.itertuples():
+        for c in r.resolved_comparisons:
+            n = c.get("numbers") or {}
+            if not n:
+                continue
+            pts = ", ".join(f"D={p['D']:g} Wo={p['Wo']:g}" + ("" if p["stiffness"] == 1.0 else f" s={p['stiffness']:g}")
+                            + ("" if p["variant"] == "base" else f" {p['variant']}") for p in c["points"])
+            outcome = lambda d, e: WORDS[claims.decide(d, e)[0]]
+            paired = np.isfinite(n["paired"])
+            rows.append({"claim": r.claim, "points": pts,
+                         "per point": f"{n['per_point']:+.4f} ± {n['per_point_error']:.4f}",
+                         "per point gives": outcome(n["per_point"], n["per_point_error"]),
+                         "paired": f"{n['paired']:+.4f} ± {n['paired_error']:.4f}" if paired else "—",
+                         "paired gives": outcome(n["paired"], n["paired_error"]) if paired else "—",
+                         "decided": WORDS[c["outcome"]]})
+    return pd.DataFrame(rows)
 
 
 def changed_sentence(v):

@@ -86,8 +86,9 @@ def _rejects(fit, phi, sd):
     quantile of its degrees of freedom (noise-free data: any residual beyond 1e-6 of the ladder's smallest step rejects)."""
     dof = max(len(phi) - (3 if fit["model"] in ("free", "h+h2") else 2), 1)
     scale = max(float(np.min(np.abs(np.diff(phi)))), 1e-300)          # the smallest step of the ladder
-    z = (phi - fit["fitted"]) / np.maximum(sd, 1e-6 * scale)
-    return float(np.sum(z**2)) > chi2.ppf(0.95, dof)
+    with np.errstate(over="ignore"):                                    # a flat noise-free ladder: z = inf, rejects
+        z = (phi - fit["fitted"]) / np.maximum(sd, 1e-6 * scale)
+        return float(np.sum(z**2)) > chi2.ppf(0.95, dof)
 
 
 def _best(fits):

@@ -278,6 +278,10 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     section = (res / "resolved.md").read_text()
     assert "### The claims at both tiers" in section and "resolved Wo <= 3" in section
     assert "### Fitted box against the square box" in section          # (the former-tier gap needs 3 beats)
+    # claim a's D = 100 against D = 0.1 at Wo = 1: decided on their paired difference, which shares levels 64/96
+    runs = pd.read_csv(res / "tables" / "resolved_runs.csv")
+    assert len(runs) == len(tier_files) + 3 and set(runs.offset) == {0, 1}      # + the study's own N = 64 runs
+    assert "### Paired differences" in section and "paired Δ=" in section
     assert (res / "figures" / "mean_ustar_vs_wo_resolved.png").stat().st_size > 1000
     p = smk("--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]

@@ -18,6 +18,7 @@ RES_SQUARE = {
 }
 RES_OUT = [
     "results/tables/resolved.csv",
+    "results/tables/resolved_runs.csv",
     "results/resolved.md",
     *figure_files("mean_ustar_vs_wo_resolved"),
 ]
@@ -135,6 +136,7 @@ rule resolved_table:
             for f in (
                 "tier/estimate.py",
                 "tier/offsets.py",
+                "tier/paired.py",
                 "verdicts/tier_report.py",
                 "verdicts/tiers.py",
                 "verdicts/claims.py",
@@ -149,6 +151,7 @@ rule resolved_table:
             "resolved",
             "table: resolved value and error per point (resolved.csv)",
         ),
+        runs="results/tables/resolved_runs.csv",
         section="results/resolved.md",
         figure=figure_report(
             "mean_ustar_vs_wo_resolved",

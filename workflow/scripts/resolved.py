@@ -1,6 +1,7 @@
 """Snakemake adapter: the resolved tier's runs (the default rung is the default study's own files), the second
 realisations of the `fine` points, the square-box check runs and their fitted-box counterparts, the default
-table and the convergence table -> resolved.csv, results/resolved.md and the tier figure."""
+table and the convergence table -> resolved.csv, resolved_runs.csv (every run's mean, for the paired
+differences), results/resolved.md and the tier figure."""
 import json
 import logging
 
@@ -11,6 +12,7 @@ from analysis.figures import mean_ustar
 from analysis.runs.beats import summary
 from analysis.tables.reduce import run_row
 from analysis.tier import estimate as resolved
+from analysis.tier import paired
 from analysis.verdicts import report_html
 from analysis.verdicts import tier_report as resolved_report
 from analysis.verification import errors
@@ -42,6 +44,7 @@ table = resolved.table(runs.drop(columns="_raw").to_dict("records"),
                        replicates.drop(columns="_raw", errors="ignore").to_dict("records"),
                        dt_errors=lambda D, Wo: errors.resolution_error(D, Wo, dt_cases)[0])
 table.to_csv(snakemake.output.table, index=False)
+paired.runs_table(runs).to_csv(snakemake.output.runs, index=False)     # every run's mean: the paired differences
 default = pd.read_csv(snakemake.input.default)
 square = (pd.concat([rows_of(snakemake.input.square, box="square"), rows_of(snakemake.input.fitted, box="fitted")],
                     ignore_index=True) if len(snakemake.input.square) else None)
