@@ -140,3 +140,17 @@ def test_cost_table_measures_seconds_per_beat_at_the_runs_frequency():
     assert t.runs == 2 and t.measured == pytest.approx(10.0)               # median of 5 and 15 s per beat
     assert t.model == pytest.approx(cost.beat_seconds(raw)) and t.wall_h == pytest.approx(2.0)
     assert t["measured / model"] == pytest.approx(10.0 / cost.beat_seconds(raw))
+
+
+def test_noise_check_names_the_points_beyond_the_benchs_noise():
+    """Level sd / finest difference, as the coverage bench scales noise: 0.0051 / 0.02 = 0.25 is inside, 0.051 /
+    0.01 = 5 beyond its largest noise (1), and a point with an unknown error is left out."""
+    t = pd.DataFrame([{"variant": "base", "D": 0.1, "Wo": 1.0, "stiffness": 1.0, "level_means": "+0.10/+0.08/+0.06",
+                       "level_stat_errors": "0.0100/0.0050/0.0030"},
+                      {"variant": "base", "D": 100.0, "Wo": 1.0, "stiffness": 1.0, "level_means": "+0.20/+0.21",
+                       "level_stat_errors": "0.1000/0.0020"},
+                      {"variant": "base", "D": 10.0, "Wo": 1.0, "stiffness": 1.0, "level_means": "+0.20/+0.21",
+                       "level_stat_errors": "nan/0.0020"}])
+    text = rr.noise_check(t)[0]
+    assert "over 2 points" in text and "1 beyond the bench's range: D=100 Wo=1." in text
+    assert "median 2.68" in text and "largest 5.10" in text

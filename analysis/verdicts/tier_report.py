@@ -17,6 +17,7 @@ from analysis.study import tier_runs
 from analysis.study.grid import RESOLVED, run_config
 from analysis.tier import paired
 from analysis.verdicts import tiers
+from analysis.verification.coverage import NOISES
 from solver.config import resolve
 
 
@@ -170,6 +171,29 @@ def cost_table(runs):
     return g.reset_index()
 
 
+def noise_check(table, bench_max=max(NOISES)):
+    """How noisy the tier's ladders are against the coverage bench's matrix: per point the largest level noise
+    (sd = 95 % statistical error / 1.96) over the finest pair's difference |φ₁ − φ₂|, as the bench scales its noise
+    (analysis/verification/coverage.py). Returns the sentence: median and largest ratio, and the points beyond the
+    bench's largest noise, where its coverage is not measured."""
+    ratios = {}
+    for r in table.itertuples():
+        means = [float(x) for x in str(r.level_means).split("/")]
+        errs = [float(x) for x in str(r.level_stat_errors).split("/")]
+        if len(means) < 2 or not all(np.isfinite(errs)):
+            continue
+        diff = abs(means[-1] - means[-2])
+        ratios[f"D={r.D:g} Wo={r.Wo:g}" + ("" if r.stiffness == 1.0 else f" s={r.stiffness:g}")
+               + ("" if r.variant == "base" else f" {r.variant}")] = max(errs) / 1.96 / max(diff, 1e-300)
+    if not ratios:
+        return []
+    x = np.array(list(ratios.values()))
+    beyond = [k for k, v in ratios.items() if v > bench_max]
+    return [f"Level noise against the finest difference (the coverage bench's scale; its matrix reaches "
+            f"{bench_max:g}): median {np.median(x):.2f}, largest {x.max():.2f} over {len(x)} points with known "
+            f"errors; {len(beyond)} beyond the bench's range" + (": " + ", ".join(beyond) if beyond else "") + ".", ""]
+
+
 def tiers_table(v):
     """The claims at both tiers (tiers.verdicts), as the report and the README block print them."""
     return (v.assign(**{"resolved Wo <= 3": v["resolved Wo <= 3"].where(v.covered, "— (no tier runs)")})
@@ -223,6 +247,7 @@ def markdown(default, table, runs, study, square=None):
              "second realisation (perturbed initial wall; `resolved.replicate`), its spread added to the resolved "
              "error; `reproducible` no: the two disagree beyond their statistical errors, the point is not periodic "
              "at that N and the claims it decides stay open.", ""]
+    lines += noise_check(table)
     lines += replicate_note(study)
     gap = old_gap(runs)
     if len(gap):
