@@ -1,7 +1,8 @@
 """FitzHugh-Nagumo cable (excitable form) with implicit diffusion, and the muscle driver k = k_m·max(v, 0)⁴.
 
     ∂v/∂t = D v_ss + v(1 − v)(v − v_a) − w + I(s, t),   ∂w/∂t = ε(v − γw),   v_s = 0 at both ends
-    (no-flux, the default) or v = 0 at both ends (`ends='dirichlet'`: held at the end faces, ghost cell −v).
+    (no-flux, the default) or v = 0 at both ends (`ends='dirichlet'`: held at the end faces, ghost cell −v;
+`ends='held_node'`: held at a node one spacing outside each end, ghost cell 0).
 
 Cell-centred finite volumes on its own uniform grid; IMEX Euler: reaction explicit, diffusion backward Euler
 (a constant tridiagonal matrix factorised once, Thomas sweeps per step): unconditionally stable in D·Δt/dx².
@@ -25,15 +26,17 @@ def auto_dx(D, dx_max=1.0):
     return min(dx_max, math.sqrt(2.0 * D) / 5.0)
 
 
-ENDS = ("no_flux", "dirichlet")
+ENDS = ("no_flux", "dirichlet", "held_node")
+END_FACTOR = {"no_flux": 1.0, "dirichlet": 3.0, "held_node": 2.0}
 
 
 def end_coefficient(r, ends):
     """The end cells' diagonal term of −r·L: r with no flux (v_s = 0), 3r with v = 0 held at the end faces
-    (ghost cell v_ghost = −v_end: the face value (v_end + v_ghost)/2 is 0)."""
+    (ghost cell v_ghost = −v_end: the face value (v_end + v_ghost)/2 is 0), 2r with v = 0 held at a node one
+    spacing outside each end (ghost v = 0: the C code's held nodes)."""
     if ends not in ENDS:
         raise ValueError(f"cable ends {ends!r}: choose one of {ENDS}")
-    return r if ends == "no_flux" else 3.0 * r
+    return END_FACTOR[ends] * r
 
 
 @njit(cache=True)
@@ -78,7 +81,8 @@ def fhn_step(v, w, stim, amp, dt, va, eps, gamma, r, cp, inv, work):
 class Cable:
     """v, w on `nodes` cells over [0, length] (FHN length units). `pacemaker` = (s0, s1) in cable fractions.
     The stimulus is on for `stimulus_duration` FHN time units at the start of each beat of `beat` units.
-    `ends`: 'no_flux' (v_s = 0) or 'dirichlet' (v = 0 at s = 0 and s = length)."""
+    `ends`: 'no_flux' (v_s = 0), 'dirichlet' (v = 0 at s = 0 and s = length) or 'held_node' (v = 0 at
+    s = −dx/2 and length + dx/2, one node spacing outside the end cells)."""
 
     def __init__(self, params, length, nodes, pacemaker, dt, beat=128.0, ends="no_flux"):
         self.p, self.length, self.n, self.dt, self.beat = params, float(length), int(nodes), float(dt), float(beat)
@@ -107,7 +111,7 @@ class Cable:
         self.t_base, self.steps_base = self.t, self.steps
 
     def set_ends(self, ends):
-        """Switch the boundary condition ('no_flux' or 'dirichlet') and refactorise at the current dt (the
+        """Switch the boundary condition (ENDS) and refactorise at the current dt (the
         clock is not touched)."""
         self.ends = ends
         self._cp, self._inv = factorise(self.n, self.r, end_coefficient(self.r, ends))

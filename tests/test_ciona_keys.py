@@ -258,6 +258,23 @@ def test_dirichlet_ends_decay_the_sine_mode_at_its_discrete_rate():
             assert ratio[0] > 1.05 * expect and ratio[-1] > 1.05 * expect
 
 
+def test_held_nodes_decay_their_sine_mode_at_its_discrete_rate():
+    """v = 0 held at a node one spacing outside each end (the C code's held nodes): the mode vanishing at
+    s = −dx/2 and L + dx/2, sin(π(s + dx/2)/(L + dx)), is the eigenvector, decaying by 1/(1 + 4r sin²(πdx/2(L + dx)));
+    the end-face rule's mode is not (its ends decay faster)."""
+    L, n, dt, D = 100.0, 40, 0.5, 2.0
+    c = Cable(FHNParams(D, v_a=0.0, epsilon=0.0, stimulus=0.0), L, n, (0.4, 0.6), dt, ends="held_node")
+    v0 = 1e-6 * np.sin(np.pi * (c.s + c.dx / 2) / (L + c.dx))
+    c.v[...] = v0
+    c.step()
+    expect = 1.0 / (1.0 + 4.0 * c.r * math.sin(math.pi * c.dx / (2 * (L + c.dx))) ** 2)
+    np.testing.assert_allclose(c.v / v0, expect, rtol=1e-5)
+    face = Cable(FHNParams(D, v_a=0.0, epsilon=0.0, stimulus=0.0), L, n, (0.4, 0.6), dt, ends="dirichlet")
+    face.v[...] = v0
+    face.step()
+    assert face.v[0] / v0[0] < 0.97 * expect
+
+
 def end_peak(ends):
     """max v in the cable's last cell while a pulse from the pacemaker runs into the far end (D = 100)."""
     f = config(fhn={"ends": ends})["scene"]["fhn"]
@@ -288,6 +305,45 @@ def test_racetrack_cable_takes_the_ends_key():
     assert c._inv[0] == pytest.approx(1.0 / (1.0 + 3.0 * c.r))          # the held-end diagonal
     m0, p0 = model_of()
     assert p0.cable.ends == "no_flux" and p0.cable._inv[0] == pytest.approx(1.0 / (1.0 + p0.cable.r))
+
+
+# ---- the C code's rest length ds on every link, and its targets on the first flexible points ----------------
+
+def test_spacing_rest_length_prestresses_every_link_not_ds_long():
+    """spring_rest_length: spacing puts rest length ds on every wall link (chains and rigid loop): the built
+    structure then carries the energy ½ k Σ(|ΔX| − ds)², zero with the default stress-free rest lengths."""
+    keys = {"rigid_loop_springs": 1.0, "rigid_support": False}
+    free, pre = model_of(**keys)[0], model_of(**keys, spring_rest_length="spacing")[0]
+    _, st, _ = build_structure(config(**keys))
+    for name in ("outer_springs", "inner_rigid_loop_springs"):
+        f0, f1 = force_of(free, name), force_of(pre, name)
+        assert f0.energy(st.X) == pytest.approx(0.0, abs=1e-20)
+        np.testing.assert_allclose(f1.rest, st.ds)
+        np.testing.assert_array_equal(f1.stiffness, f0.stiffness)           # the same springs, other rest lengths
+        stretch = np.linalg.norm(st.X[f1.b] - st.X[f1.a], axis=1) - st.ds
+        assert f1.energy(st.X) == pytest.approx(0.5 * np.sum(f1.stiffness * stretch**2), rel=1e-12)
+        assert np.abs(stretch).max() > 1e-3 * st.ds                          # links that are not ds long
+
+
+def test_held_flexible_points_are_pulled_back_by_full_targets():
+    """flexible_held_start 1, flexible_held_end 2: on each wall the first flexible point and the last two are
+    targets of node stiffness κ·ds_flex in both coordinates; the rest stay free."""
+    m, parts = model_of(flexible_held_start=1, flexible_held_end=2)
+    geo, st, _ = build_structure(config())
+    fo, fi = st.groups["flexible_outer"], st.groups["flexible_inner"]
+    t = force_of(m, "flexible_end_targets")
+    np.testing.assert_array_equal(t.idx, np.r_[fo[[0, -2, -1]], fi[[0, -2, -1]]])
+    X = st.X.copy()
+    X[fo[0]] += (0.001, -0.002)
+    F = force(t, X)
+    k = config()["scene"]["target_stiffness"] * geo.ds_flex
+    np.testing.assert_allclose(F[fo[0]], (-k * 0.001, k * 0.002), rtol=1e-12)
+    assert not np.any(F[fo[1:-2]]) and not any(f.name == "flexible_end_targets" for f in model_of()[0].forces)
+
+
+def test_holding_nearly_every_flexible_point_is_refused():
+    with pytest.raises(ConfigError, match="scene.flexible_held_start and scene.flexible_held_end: hold 3 of the 4"):
+        config(flexible_length=0.05, flexible_held_start=2, flexible_held_end=1)
 
 
 # ---- bad values: exit 2 naming the key -----------------------------------------------------------------------

@@ -62,6 +62,16 @@ SCHEMA = {
     "axial_tether_stiffness": Spec("number", 0.0, "κ_x of tethers holding each flexible-wall point at its initial x "
                                    "(along the tube; y free), node stiffness κ_x times the flexible spacing; 0: "
                                    "none; the C code keeps these targets (= its target stiffness)", lo=0, units="M L-1 T-2"),
+    "spring_rest_length": Spec("string", "initial", "rest length of every wall spring (the flexible chains and the "
+                               "rigid-loop springs): initial (each link's built length, stress free) or spacing "
+                               "(the Lagrangian spacing ds on every link: the C code's, a prestress wherever a link "
+                               "is not ds long)", choices=["initial", "spacing"]),
+    "flexible_held_start": Spec("integer", 0, "flexible points next to the straight's start station (the pacemaker "
+                                "end) held by full targets (both coordinates, node stiffness target_stiffness times "
+                                "the flexible spacing) on each wall; the C code: 1 (its targets on its first two "
+                                "straight points)", lo=0, hi=16),
+    "flexible_held_end": Spec("integer", 0, "the same next to the straight's end station; the C code: 0", lo=0,
+                              hi=16),
     "muscle": {
         "k_m": Spec("number_or_auto", "auto", "muscle stiffness k_m (k_e = k_m·max(v,0)⁴); auto = k_ref·(μ/μ_ref)^α",
                     lo=0, lo_open=True, units="M L-1 T-2"),
@@ -84,8 +94,9 @@ SCHEMA = {
     },
     "fhn": {**fhn_schema(),
             "ends": Spec("string", "no_flux", "boundary condition at both ends of the cable (the excitable region's "
-                         "bounds): no_flux (v_s = 0) or dirichlet (v = 0 held there, the C code's)",
-                         choices=["no_flux", "dirichlet"])},
+                         "bounds): no_flux (v_s = 0), dirichlet (v = 0 held at the end faces) or held_node (v = 0 held "
+                         "at a node one spacing outside each end: the C code's)",
+                         choices=["no_flux", "dirichlet", "held_node"])},
     "beats": {
         "min": Spec("integer", 3, "minimum number of beats", lo=1),
         "tol": Spec("number", 0.05, "periodic-state tolerance: |ΔŪ*| / max(|Ū*|, floor) between beats", lo=0),
@@ -146,6 +157,13 @@ def derive(cfg, given):
                                           ("scene.pericardium_caps", "there are no rigid stubs: the caps sit at "
                                            "the straight's ends")) if k in given]
         sc["flexible_length"] = sc["straight_length"]
+    held = sc["flexible_held_start"] + sc["flexible_held_end"]
+    if held:
+        ds = sc["spacing"] * cfg["grid"]["length"] / cfg["grid"]["n"]
+        free = max(4, math.ceil(sc["flexible_length"] / ds)) - 1          # the flexible points of each wall
+        if held > free - 2:
+            errs.append(f"scene.flexible_held_start and scene.flexible_held_end: hold {held} of the {free} flexible "
+                        f"points of each wall at N = {cfg['grid']['n']}; leave at least 2 free (at most {free - 2})")
     if "scene.perturbation.seed" in given and sc["perturbation"]["amplitude"] <= 0:
         errs.append("scene.perturbation.seed and scene.perturbation.amplitude: the seed is used only by a "
                     "perturbation, and scene.perturbation.amplitude is 0; give both or neither")
@@ -267,9 +285,10 @@ def build_model(cfg):
     held = np.concatenate([st.groups[g] for g in ("rigid_outer", "rigid_inner", "pericardium")])
     forces = [Targets(held, sc["target_stiffness"] * ds, st.X[held], name="targets",
                       support=sc["rigid_support"])]
+    spacing_rest = sc["spring_rest_length"] == "spacing"     # the C code's rest length ds on every link
     for wall in ("outer", "inner"):
         ch = idx[wall + "_chain"]
-        rest = np.linalg.norm(st.X[ch[1:]] - st.X[ch[:-1]], axis=1)
+        rest = ds if spacing_rest else np.linalg.norm(st.X[ch[1:]] - st.X[ch[:-1]], axis=1)
         forces.append(Springs(ch[:-1], ch[1:], S_wall[wall] / geo.ds_flex, rest, name=f"{wall}_springs"))
         bc = idx[wall + "_beam_chain"]
         # a whole flexible straight is clamped to points on the half circles: its rest shape there is the initial
@@ -278,10 +297,14 @@ def build_model(cfg):
         forces.append(Beams(bc[:-2], bc[1:-1], bc[2:], B / geo.ds_flex**3, curv, name=f"{wall}_beams"))
         if sc["rigid_loop_springs"] > 0:
             rl = idx[wall + "_rigid_loop"]
-            rest = np.linalg.norm(st.X[rl[1:]] - st.X[rl[:-1]], axis=1)
-            forces.append(Springs(rl[:-1], rl[1:], sc["rigid_loop_springs"] * S_wall[wall] / rest, rest,
-                                  name=f"{wall}_rigid_loop_springs"))
+            built = np.linalg.norm(st.X[rl[1:]] - st.X[rl[:-1]], axis=1)
+            forces.append(Springs(rl[:-1], rl[1:], sc["rigid_loop_springs"] * S_wall[wall] / built,
+                                  ds if spacing_rest else built, name=f"{wall}_rigid_loop_springs"))
     fo, fi = st.groups["flexible_outer"], st.groups["flexible_inner"]
+    a, b = sc["flexible_held_start"], sc["flexible_held_end"]
+    if a or b:
+        ends = np.concatenate([w[np.r_[0:a, len(w) - b:len(w)]] for w in (fo, fi)])
+        forces.append(Targets(ends, sc["target_stiffness"] * geo.ds_flex, st.X[ends], name="flexible_end_targets"))
     if sc["axial_tether_stiffness"] > 0:
         tethered = np.concatenate([fo, fi])
         forces.append(AxisTargets(tethered, sc["axial_tether_stiffness"] * geo.ds_flex, st.X[tethered, 0], axis=0,
