@@ -51,8 +51,10 @@ COMMON = {
                       units="T"),
         "scheme": Spec("string", "ab3", "fluid time scheme: Peskin's midpoint scheme (8 real FFTs per step), or it with "
                        "the midpoint advection extrapolated by Adams-Bashforth 3 or 2 (ab3, ab2: 4 FFTs; ab2 grows "
-                       "on the imaginary axis and is unstable at Wo >= 100 on the default racetrack)",
-                       choices=["ab3", "ab2", "midpoint"]),
+                       "on the imaginary axis and is unstable at Wo >= 100 on the default racetrack), or euler: "
+                       "first order, explicit advection and force, backward-Euler viscosity, the structure moved "
+                       "with uⁿ⁺¹ and forced at Xⁿ (the Ciona C code's integrator)",
+                       choices=["ab3", "ab2", "midpoint", "euler"]),
         "dt_scale": Spec("number", 1.0, "multiplier of the chosen dt (time-refinement studies)", lo=0, hi=1,
                          lo_open=True),
         "cfl": Spec("number", 0.5, "advective CFL number max(u)·Δt/h allowed by dt: auto", lo=0, hi=1,

@@ -10,7 +10,8 @@ from numba import njit
 from .advection import AB2, AB3, KEEP, PLAIN, advection_rhs, advection_rhs_mac, swap_mean
 from .grid import FFTPlans
 
-SCHEMES = {"midpoint": 0, "ab2": 2, "ab3": 3}   # time scheme -> Adams-Bashforth order of N (0: none)
+SCHEMES = {"midpoint": 0, "ab2": 2, "ab3": 3, "euler": 0}   # time scheme -> Adams-Bashforth order of N (0: none)
+FIRST_ORDER = ("euler",)      # first order in Δt (the Ciona C code's integrator); the others are second order
 # k = 0 (box-mean) Fourier mode: `free` lets it evolve with the net force, dū/dt = ΣF/(ρ Lx Ly) (+ the mean of N,
 # zero for a discretely divergence-free field); `zero` removes the k = 0 mode of the right-hand side (the net
 # spread force) every step, so the box-mean velocity keeps its initial value
@@ -63,6 +64,28 @@ def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, inv_d2, grow, shrink, dt
             out_inv[1, j, i] = wy * scale
 
 
+@njit(cache=True, fastmath=True, nogil=True)
+def spectral_euler(uh, rh, out_inv, ax, ay, inv_d2, shrink, dt, scale, j0, j1):
+    """ûⁿ⁺¹ = P[ûⁿ + Δt r̂ⁿ] / (1 − Δt νL), in place in uh and (× scale) in the inverse-FFT buffer: explicit
+    advection and force, backward-Euler viscosity (first order). shrink = 1/(1 − Δt νL). Rows j0 ≤ j < j1."""
+    nx = uh.shape[2]
+    for j in range(j0, j1):
+        b = ay[j]
+        bc = b.conjugate()
+        for i in range(nx):
+            a = ax[i]
+            wx = uh[0, j, i] + dt * rh[0, j, i]
+            wy = uh[1, j, i] + dt * rh[1, j, i]
+            q = (a * wx + b * wy) * inv_d2[j, i]
+            d = shrink[j, i]
+            wx = (wx - a.conjugate() * q) * d
+            wy = (wy - bc * q) * d
+            uh[0, j, i] = wx
+            uh[1, j, i] = wy
+            out_inv[0, j, i] = wx * scale
+            out_inv[1, j, i] = wy * scale
+
+
 def projection_table(grid):
     """1/|a|² on the spectral grid (0 where a = 0: the mean mode, and the Nyquist modes of the collocated
     centred divergence, are left unprojected)."""
@@ -89,7 +112,8 @@ class Fluid:
             raise ValueError(f"unknown time scheme {scheme!r}; choose one of {', '.join(SCHEMES)}")
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
         self.scheme, self._order = scheme, SCHEMES[scheme]
-        self._step = Fluid.step_ab if self._order else Fluid.step_midpoint
+        self._step = {"midpoint": Fluid.step_midpoint, "euler": Fluid.step_euler}.get(scheme, Fluid.step_ab)
+        self._euler_dt, self._euler_shrink = None, None
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
         self._rowmax = np.zeros(grid.ny)
@@ -226,6 +250,22 @@ class Fluid:
         """Peskin (2002): half step to u½, full step with N(u½). 8 real FFTs, 2 advection passes."""
         self.half_step(dt, force)
         self.full_step(dt, force)
+
+    def step_euler(self, dt, force=None):
+        """First order (the Ciona C code's integrator): ûⁿ⁺¹ = P[ûⁿ + Δt(−N(uⁿ) + fⁿ/ρ)] / (1 − Δt νL); the
+        structure moves with uⁿ⁺¹ (u_half = uⁿ⁺¹). 4 real FFTs, 1 advection pass."""
+        if self._euler_dt != dt:
+            e = dt * self.nu * (self.grid.lx[None, :] + self.grid.ly[:, None])
+            self._euler_shrink, self._euler_dt = (1.0 / (1.0 - e)).astype(self._real), dt
+        self.max_u = self._rhs(self.u, force, consume=True)
+        self._rows(spectral_euler, self.uh, self._c, self._c, self.ax, self.ay, self.inv_d2, self._euler_shrink,
+                   self._real(dt), self._real(self._scale))
+        if self._exact_mean:                 # ūⁿ⁺¹ = ūⁿ + Δt mean(r), in float64
+            self._mean += dt * self._rmean
+            self.uh[:, 0, 0] = self._mean / self._scale
+            self._c[:, 0, 0] = self._mean
+        self.plans.inverse_all("u")
+        np.copyto(self.u_half, self.u)
 
     def step_ab(self, dt, force=None):
         """The midpoint scheme with N at the midpoint extrapolated by Adams-Bashforth (ab2: 3/2 Nⁿ − 1/2 Nⁿ⁻¹;

@@ -63,7 +63,7 @@ class IBModel(FluidModel):
     """Immersed boundary on the periodic fluid (Peskin 2002 §7):
     X½ = Xⁿ + Δt/2·J(Xⁿ)uⁿ;  f½ = S(X½)F(X½);  uⁿ⁺¹ from the fluid step (scheme: ab3, ab2 or midpoint);
     Xⁿ⁺¹ = Xⁿ + Δt·J(X½)u½ (u½: the fluid step's structure velocity). `drivers` (e.g. the FHN muscles) run
-    before the forces each step."""
+    before the forces each step. scheme euler: the first-order step of the Ciona C code (`_step_euler`)."""
 
     def __init__(self, grid, rho, mu, structure, forces, kernel="cosine", drivers=(), store_pressure=False,
                  scheme="ab3", mean_mode="free"):
@@ -84,6 +84,9 @@ class IBModel(FluidModel):
         return self.F
 
     def step(self, dt):
+        if self.fluid.scheme == "euler":
+            self._step_euler(dt)
+            return
         g, fl, h = self.grid, self.fluid, self.grid.h
         delta.interpolate(fl.u[0], fl.u[1], self.X, self.U, self.kid, h, g.offsets)
         np.multiply(self.U, 0.5 * dt, out=self.X_half)
@@ -95,6 +98,21 @@ class IBModel(FluidModel):
         delta.spread(self.X_half, self.F, self.f[0], self.f[1], h, self.kid, g.offsets)
         fl.step(dt, self.f)
         delta.interpolate(fl.u_half[0], fl.u_half[1], self.X_half, self.U, self.kid, h, g.offsets)
+        self.U *= dt
+        self.X += self.U
+        self.t += dt
+        self.steps += 1
+
+    def _step_euler(self, dt):
+        """First order (the Ciona C code's): fⁿ = S(Xⁿ)F(Xⁿ); uⁿ⁺¹ from the first-order fluid step;
+        Xⁿ⁺¹ = Xⁿ + Δt·J(Xⁿ)uⁿ⁺¹."""
+        g, fl, h = self.grid, self.fluid, self.grid.h
+        for d in self.drivers:
+            d(self, self.t, dt)
+        self.compute_forces(self.X, self.t)
+        delta.spread(self.X, self.F, self.f[0], self.f[1], h, self.kid, g.offsets)
+        fl.step(dt, self.f)
+        delta.interpolate(fl.u[0], fl.u[1], self.X, self.U, self.kid, h, g.offsets)
         self.U *= dt
         self.X += self.U
         self.t += dt

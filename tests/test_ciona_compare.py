@@ -285,3 +285,29 @@ def test_a_sheared_field_reads_the_same_in_both_codes(tmp_path):
     swapped = section_ustar(np.swapaxes(fr.along, 1, 2), fr.h, sec, fr.d, fr.f)[1]
     assert good == pytest.approx(1e-3 / (cm.DIAMETER * cm.FREQUENCY), rel=1e-4)
     assert abs(swapped - good) > 0.1 * abs(good)
+
+
+def _leaves(d, pre=""):
+    out = {}
+    for k, v in d.items():
+        out.update(_leaves(v, f"{pre}{k}.") if isinstance(v, dict) else {f"{pre}{k}": v})
+    return out
+
+
+def test_each_mirror_variant_changes_only_its_own_keys_and_all_changes_every_one():
+    """The attribution runs: each variant is the mirror plus exactly the keys of one difference of the C code,
+    'all' the union; every one resolves; --D moves only the FHN diffusivity; an unknown name is refused."""
+    from analysis.peers import ciona_model as cm
+    from solver.config import resolve
+    base = _leaves(resolve(cm.mirror_config(128, 2, 2625)))
+    changed = {}
+    for name in cm.VARIANTS:
+        got = _leaves(resolve(cm.mirror_config(128, 2, 2625, name)))
+        changed[name] = {k for k in got if got[k] != base.get(k)}
+    assert changed["integrator"] == {"time.scheme"} and changed["rest_length"] == {"scene.spring_rest_length"}
+    assert changed["held_nodes"] == {"scene.fhn.ends"} and changed["end_targets"] == {"scene.flexible_held_start"}
+    assert changed["all"] == set().union(*(changed[n] for n in cm.VARIANTS if n != "all"))
+    d10 = _leaves(resolve(cm.mirror_config(128, 2, 2625, None, 10.0)))
+    assert {k for k in d10 if d10[k] != base[k]} == {"scene.D"}
+    with pytest.raises(ValueError, match="mirror variant 'rk4'"):
+        cm.mirror_config(128, 2, 2625, "rk4")

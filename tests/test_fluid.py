@@ -145,3 +145,39 @@ def test_nonlinear_flow_second_order_in_time(scheme, layout):
     orders = np.log2(errs[:-1] / errs[1:])
     assert np.all(orders > 1.85), (errs, orders)
     assert errs[0] < 1e-2 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_euler_is_first_order_in_time(layout):
+    """The first-order scheme (the Ciona C code's: explicit advection, backward-Euler viscosity) on the same
+    strongly advected flow: its error halves with Δt (order 1 ± 0.2), where every other scheme's quarters."""
+    from solver.fluid import Fluid
+    from solver.grid import Grid
+    g = Grid(32, 2 * np.pi, layout)
+    run = lambda k: _sheared_vortices(Fluid(g, 1.0, 0.01, scheme="euler"), k, 1.0 / k)
+    ref = run(2048)
+    errs = np.array([np.abs(run(k) - ref).max() for k in (32, 64, 128)])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all(np.abs(orders - 1.0) < 0.2), (errs, orders)
+
+
+def test_euler_kernel_is_the_backward_euler_projection_mode_by_mode():
+    """spectral_euler: ûⁿ⁺¹ = P[ûⁿ + Δt r̂]/(1 − Δt νL), in place and scaled into the inverse buffer."""
+    from solver.fluid import projection_table, spectral_euler
+    from solver.grid import Grid
+    g = Grid(16, 2 * np.pi, "collocated")
+    rng = np.random.default_rng(0)
+    shape = (2,) + g.spectral_shape
+    uh = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    rh = rng.normal(size=shape) + 1j * rng.normal(size=shape)
+    dt, nu, scale = 0.01, 0.3, 1.0 / g.cells
+    L = g.lx[None, :] + g.ly[:, None]
+    a, b = g.ax[None, :], g.ay[:, None]
+    inv_d2 = projection_table(g)
+    w = uh + dt * rh
+    q = (a * w[0] + b * w[1]) * inv_d2
+    expect = np.stack([w[0] - np.conj(a) * q, w[1] - np.conj(b) * q]) / (1 - dt * nu * L)
+    out, new = np.zeros_like(uh), uh.copy()
+    spectral_euler(new, rh, out, g.ax, g.ay, inv_d2, 1.0 / (1.0 - dt * nu * L), dt, scale, 0, g.n)
+    np.testing.assert_allclose(new, expect, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(out, expect * scale, rtol=1e-12, atol=1e-16)

@@ -106,3 +106,17 @@ def test_progress_lines_name_step_time_rate_and_eta(run_cli):
     lines = [l for l in p.stderr.splitlines() if "steps/s" in l]
     assert lines, p.stderr
     assert all("step " in l and "t = " in l and "ETA" in l for l in lines)
+
+
+@pytest.mark.parametrize("scheme,lo,hi", [("euler", 0.8, 1.3), ("ab3", 1.7, 3.0)])
+def test_the_coupled_step_has_its_schemes_order_in_time(scheme, lo, hi):
+    """The relaxing ellipse (N = 32, fixed Δt, t = 0.1): the markers' error against Δt/16 falls at order 1 with
+    the first-order step (forces at Xⁿ, markers moved with uⁿ⁺¹: the Ciona C code's) and at order 2 with ab3."""
+    def X(dt):
+        raw = {**ELLIPSE, "grid": {"n": 32}, "fluid": {"rho": 1.0, "mu": 0.05},
+               "time": {"dt": dt, "t_end": 0.1, "scheme": scheme}}
+        return run(raw)[0].model.X.copy()
+    ref = X(0.1 / 1600)
+    errs = np.array([np.abs(X(0.1 / k) - ref).max() for k in (100, 200, 400)])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all((orders > lo) & (orders < hi)), (errs, orders)

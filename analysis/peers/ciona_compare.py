@@ -3,7 +3,8 @@ heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N
 
     python -m analysis.peers.ciona_compare --c-dir DIR --n N (--heartpump-run RUN.nc | --run-heartpump) --out OUTDIR
                                      [--beats 2]
-    python -m analysis.peers.ciona_compare mirror --n N [--beats 2] --out mirror_nN.yaml   # the raw solver config
+    python -m analysis.peers.ciona_compare mirror --n N [--beats 2] [--D 100] [--variant NAME] --out mirror_nN.yaml
+                                                                         # the raw solver config
     python -m analysis.peers.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
 
 Writes OUTDIR/ciona_compare_n{N}.md (one row per quantity, both codes side by side), .json (every scalar and
@@ -197,11 +198,14 @@ def main(argv=None):
             q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare mirror")
             q.add_argument("--n", type=int, required=True)
             q.add_argument("--beats", type=float, default=2.0)
+            q.add_argument("--D", type=float, default=cm.D_FHN, help="FHN diffusivity (the C's DFH; default 100)")
+            q.add_argument("--variant", choices=list(cm.VARIANTS),
+                           help="mirror one more difference of the C code (ciona_model.VARIANTS)")
             q.add_argument("--out", required=True)
             a = q.parse_args(argv[1:])
             import yaml
             with open(a.out, "w") as fh:
-                yaml.safe_dump(cm.mirror_config(a.n, a.beats, FRAME_STEPS), fh, sort_keys=False)
+                yaml.safe_dump(cm.mirror_config(a.n, a.beats, FRAME_STEPS, a.variant, a.D), fh, sort_keys=False)
             return 0
         args = parser().parse_args(argv)
         if not (args.c_dir or args.heartpump_run or args.run_heartpump):

@@ -12,6 +12,7 @@ points off each wall. Several of its quantities depend on N through ds:
 * its straight is Nact·ds long, its pericardium Np·ds off the walls, its FHN spacing 1000/Nact.
 
 Its target (kb = ks/100), muscle (ks/100·max(v, 0)⁴) and bending (EI) constants are densities and do not."""
+import functools
 import math
 
 # ---- facts of the C program (as written in its source) ---------------------------------------------------------
@@ -93,18 +94,40 @@ def mirror_scene(n):
     }
 
 
-def mirror_config(n, beats, frame_steps):
-    """The whole raw solver config of the mirror run: the C's D, μ and dt at grid size n, `beats` beats, grid
-    fields u, v and the markers every `frame_steps` steps (the C's frame interval, 2625 for 50 frames a beat),
-    the scalar series (U*, occlusion) 25 times and the stations' FHN potential 5 times as often (when
-    frame_steps divides)."""
+def _merge(base, extra):
+    """base with extra's keys set on top (nested mappings merged)."""
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _merge(out.get(k, {}), v) if isinstance(v, dict) else v
+    return out
+
+
+# the C code's remaining differences, each as the keys that express it (solver/README.md, "Side by side with the C
+# code"); "all" mirrors every one of them
+VARIANTS = {
+    "integrator": {"time": {"scheme": "euler"}},              # first order: forces at Xⁿ, markers moved with uⁿ⁺¹
+    "rest_length": {"scene": {"spring_rest_length": "spacing"}},   # rest length ds on every link: its prestress
+    "held_nodes": {"scene": {"fhn": {"ends": "held_node"}}},  # v = 0 held one node spacing outside the cable
+    "end_targets": {"scene": {"flexible_held_start": 1}},     # its targets on its first two straight points
+}
+VARIANTS["all"] = functools.reduce(_merge, VARIANTS.values(), {})
+
+
+def mirror_config(n, beats, frame_steps, variant=None, D=D_FHN):
+    """The whole raw solver config of the mirror run: the C's D (or `D`), μ and dt at grid size n, `beats` beats,
+    grid fields u, v and the markers every `frame_steps` steps (the C's frame interval, 2625 for 50 frames a
+    beat), the scalar series (U*, occlusion) 25 times and the stations' FHN potential 5 times as often (when
+    frame_steps divides). variant: None, or a name in VARIANTS whose keys are set on top."""
+    if variant is not None and variant not in VARIANTS:
+        raise ValueError(f"mirror variant {variant!r}: choose one of {', '.join(VARIANTS)}")
     lay = Layout(n)
     fs = int(frame_steps)
-    scene = {"type": "racetrack", "D": D_FHN, **mirror_scene(n),
+    scene = {"type": "racetrack", "D": float(D), **mirror_scene(n),
              "beats": {"min": max(1, math.ceil(beats - 1e-9)), "average": 1, "transient": 0},
              "v_every": fs // 5 if fs % 5 == 0 else fs}
-    return {"scene": scene, "grid": {"n": lay.n, "length": BOX, "layout": "collocated"},
-            "fluid": {"rho": RHO, "mu": MU, "kernel": "cosine"},
-            "time": {"dt": lay.dt, "t_end": beats / FREQUENCY},
-            "output": {"every": fs // 25 if fs % 25 == 0 else fs, "fields": ["u", "v"], "fields_every": fs,
-                       "markers": True, "markers_every": fs, "units": "SI"}}
+    cfg = {"scene": scene, "grid": {"n": lay.n, "length": BOX, "layout": "collocated"},
+           "fluid": {"rho": RHO, "mu": MU, "kernel": "cosine"},
+           "time": {"dt": lay.dt, "t_end": beats / FREQUENCY},
+           "output": {"every": fs // 25 if fs % 25 == 0 else fs, "fields": ["u", "v"], "fields_every": fs,
+                      "markers": True, "markers_every": fs, "units": "SI"}}
+    return _merge(cfg, VARIANTS[variant]) if variant else cfg
