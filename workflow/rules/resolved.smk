@@ -151,7 +151,12 @@ rule resolved_table:
             "resolved",
             "table: resolved value and error per point (resolved.csv)",
         ),
-        runs="results/tables/resolved_runs.csv",
+        runs=reported(
+            "results/tables/resolved_runs.csv",
+            "resolved_runs",
+            "resolved",
+            "table: every tier run's mean (resolved_runs.csv)",
+        ),
         section="results/resolved.md",
         figure=figure_report(
             "mean_ustar_vs_wo_resolved",
