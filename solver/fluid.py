@@ -64,28 +64,6 @@ def spectral_full(uh, rh, out_inv, ph, store_p, ax, ay, inv_d2, grow, shrink, dt
             out_inv[1, j, i] = wy * scale
 
 
-@njit(cache=True, fastmath=True, nogil=True)
-def spectral_euler(uh, rh, out_inv, ax, ay, inv_d2, shrink, dt, scale, j0, j1):
-    """ûⁿ⁺¹ = P[ûⁿ + Δt r̂ⁿ] / (1 − Δt νL), in place in uh and (× scale) in the inverse-FFT buffer: explicit
-    advection and force, backward-Euler viscosity (first order). shrink = 1/(1 − Δt νL). Rows j0 ≤ j < j1."""
-    nx = uh.shape[2]
-    for j in range(j0, j1):
-        b = ay[j]
-        bc = b.conjugate()
-        for i in range(nx):
-            a = ax[i]
-            wx = uh[0, j, i] + dt * rh[0, j, i]
-            wy = uh[1, j, i] + dt * rh[1, j, i]
-            q = (a * wx + b * wy) * inv_d2[j, i]
-            d = shrink[j, i]
-            wx = (wx - a.conjugate() * q) * d
-            wy = (wy - bc * q) * d
-            uh[0, j, i] = wx
-            uh[1, j, i] = wy
-            out_inv[0, j, i] = wx * scale
-            out_inv[1, j, i] = wy * scale
-
-
 def projection_table(grid):
     """1/|a|² on the spectral grid (0 where a = 0: the mean mode, and the Nyquist modes of the collocated
     centred divergence, are left unprojected)."""
@@ -113,7 +91,7 @@ class Fluid:
         self.grid, self.rho, self.mu = grid, float(rho), float(mu)
         self.scheme, self._order = scheme, SCHEMES[scheme]
         self._step = {"midpoint": Fluid.step_midpoint, "euler": Fluid.step_euler}.get(scheme, Fluid.step_ab)
-        self._euler_dt, self._euler_shrink = None, None
+        self._euler_dt, self._euler_tables = None, None
         self.threads = grid.threads
         self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
         self._rowmax = np.zeros(grid.ny)
@@ -254,12 +232,13 @@ class Fluid:
     def step_euler(self, dt, force=None):
         """First order (the Ciona C code's integrator): ûⁿ⁺¹ = P[ûⁿ + Δt(−N(uⁿ) + fⁿ/ρ)] / (1 − Δt νL); the
         structure moves with uⁿ⁺¹ (u_half = uⁿ⁺¹). 4 real FFTs, 1 advection pass."""
-        if self._euler_dt != dt:
+        if self._euler_dt != dt:      # the full step's kernel with grow = 1, shrink = 1/(1 − Δt νL)
             e = dt * self.nu * (self.grid.lx[None, :] + self.grid.ly[:, None])
-            self._euler_shrink, self._euler_dt = (1.0 / (1.0 - e)).astype(self._real), dt
+            self._euler_tables, self._euler_dt = (np.ones_like(e, self._real), (1.0 / (1.0 - e)).astype(self._real)), dt
         self.max_u = self._rhs(self.u, force, consume=True)
-        self._rows(spectral_euler, self.uh, self._c, self._c, self.ax, self.ay, self.inv_d2, self._euler_shrink,
-                   self._real(dt), self._real(self._scale))
+        r = self._real
+        self._rows(spectral_full, self.uh, self._c, self._c, self.ph, self.store_pressure, self.ax, self.ay,
+                   self.inv_d2, *self._euler_tables, r(dt), r(self.rho), r(self._scale))
         if self._exact_mean:                 # ūⁿ⁺¹ = ūⁿ + Δt mean(r), in float64
             self._mean += dt * self._rmean
             self.uh[:, 0, 0] = self._mean / self._scale

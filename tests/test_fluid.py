@@ -162,8 +162,9 @@ def test_euler_is_first_order_in_time(layout):
 
 
 def test_euler_kernel_is_the_backward_euler_projection_mode_by_mode():
-    """spectral_euler: ûⁿ⁺¹ = P[ûⁿ + Δt r̂]/(1 − Δt νL), in place and scaled into the inverse buffer."""
-    from solver.fluid import projection_table, spectral_euler
+    """The first-order step's kernel (spectral_full with grow = 1, shrink = 1/(1 − Δt νL)):
+    ûⁿ⁺¹ = P[ûⁿ + Δt r̂]/(1 − Δt νL), in place and scaled into the inverse buffer."""
+    from solver.fluid import projection_table, spectral_full
     from solver.grid import Grid
     g = Grid(16, 2 * np.pi, "collocated")
     rng = np.random.default_rng(0)
@@ -178,6 +179,7 @@ def test_euler_kernel_is_the_backward_euler_projection_mode_by_mode():
     q = (a * w[0] + b * w[1]) * inv_d2
     expect = np.stack([w[0] - np.conj(a) * q, w[1] - np.conj(b) * q]) / (1 - dt * nu * L)
     out, new = np.zeros_like(uh), uh.copy()
-    spectral_euler(new, rh, out, g.ax, g.ay, inv_d2, 1.0 / (1.0 - dt * nu * L), dt, scale, 0, g.n)
+    spectral_full(new, rh, out, np.zeros(g.spectral_shape, complex), False, g.ax, g.ay, inv_d2, np.ones_like(L),
+                  1.0 / (1.0 - dt * nu * L), dt, 1.0, scale, 0, g.n)
     np.testing.assert_allclose(new, expect, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(out, expect * scale, rtol=1e-12, atol=1e-16)
