@@ -86,6 +86,19 @@ def test_a_non_periodic_tier_run_gets_its_star():
     assert "N = 128/256, box height 0.625 (grid.height)" in tier_part
 
 
+def test_an_open_tier_point_shows_no_error_and_names_the_run_that_leaves_it_open():
+    """A resolved point whose error is unknown (a level's run without a statistical error) is shown '?§', not the
+    finest level's statistical error as if it were the whole error (the former '± 0.000‡'), and the legend names
+    the run."""
+    df, tier = default_table(), tier_table()
+    tier.loc[(tier.D == 0.1) & (tier.Wo == 0.1), ["error_u_star", "stat_error_u_star"]] = [np.nan, 0.00005]
+    tier["unknown_runs"] = np.where((tier.D == 0.1) & (tier.Wo == 0.1), "N=128 offset 3", "")
+    text = block(df, report_of(df, tier), tier)
+    tier_part = text[text.index("The resolved tier"):]
+    assert "+0.005 ± ?§" in tier_part and "0.000‡" not in tier_part
+    assert "§ open, error unknown" in tier_part and "D=0.1 Wo=0.1 (N=128 offset 3)" in tier_part
+
+
 def test_the_verdicts_in_the_block_are_a_fresh_evaluation_of_the_tables():
     df, tier = default_table(), tier_table()
     text = block(df, report_of(df, tier), tier)

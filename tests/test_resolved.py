@@ -66,6 +66,25 @@ def test_offsets_average_into_one_level_and_the_least_periodic_flag_marks_the_po
     assert t.periodic_tolerance_met == 0.0
 
 
+def test_a_run_without_a_statistical_error_leaves_its_point_open_and_is_named():
+    """One offset run whose beat means do not converge (stat error NaN) makes the level's and the point's error
+    unknown, and the table names that run, where the report's open-points sentence reads it."""
+    from analysis.verdicts.tier_report import open_points
+    rows = []
+    for n, m in zip(NS, (0.05, 0.08, 0.095, 0.1)):
+        for k, off in enumerate(("[0.0, 0.0]", "[0.5, 0.333333]")):
+            rows.append({"variant": "base", "D": 10.0, "Wo": 3.0, "stiffness": 1.0, "N": n, "offset": off,
+                         "mean_u_star": m + 0.001 * k, "periodic_tolerance_met": 1.0,
+                         "stat_error_u_star": math.nan if (n, k) == (192, 1) else 0.001})
+    t = resolved.table(rows)
+    assert not np.isfinite(t.error_u_star.iloc[0]) and t.unknown_runs.iloc[0] == "N=192 offset 1"
+    assert "1 point(s) open" in open_points(t) and "D=10 Wo=3 s=1 (base): N=192 offset 1" in open_points(t)
+    rows[3]["stat_error_u_star"] = 0.001                       # every error known: nothing open
+    t = resolved.table(rows)
+    assert np.isfinite(t.error_u_star.iloc[0]) and t.unknown_runs.iloc[0] == ""
+    assert open_points(t).startswith("No point is open")
+
+
 BASE = {"base": {"scene": {"type": "racetrack", "beats": {"min": 4}}, "grid": {"n": 128, "height": 0.625},
                  "time": {"t_end": 21.0}},
         "resolved": {"stiffness_points": [{"D": D, "stiffness": s, "variant": v} for v in ("base", "fixed_occlusion")

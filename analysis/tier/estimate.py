@@ -67,8 +67,24 @@ def levels_of(g):
     for n, r in g.groupby("N"):
         lv = level(r.mean_u_star, r.stat_error_u_star)
         out.append({"N": int(n), "mean": lv["mean"], "stat_error": lv["error"], "offsets": lv["offsets"],
-                    "offset_sd": lv["offset_sd"], "periodic": float(r.periodic_tolerance_met.min())})
+                    "offset_sd": lv["offset_sd"], "periodic": float(r.periodic_tolerance_met.min()),
+                    "unknown": unknown_runs(int(n), r)})
     return pd.DataFrame(out).sort_values("N")
+
+
+def unknown_runs(n, runs):
+    """The runs of one level whose statistical error is unknown (NaN: they stopped before the periodic state and
+    their beat means do not decay geometrically, analysis/runs/beats.decay_error), as 'N=n' or 'N=n offset k'
+    joined by ', '; '' when every run's error is known. One such run leaves the level's, and so the point's,
+    error unknown: the point stays open."""
+    bad = runs[~np.isfinite(runs.stat_error_u_star.astype(float))]
+    if not len(bad):
+        return ""
+    if "offset" not in bad or len(runs) == 1:
+        return f"N={n}"
+    from analysis.tier.offsets import offset_index
+    index = (lambda o: int(o) if isinstance(o, (int, np.integer)) else offset_index(o))
+    return ", ".join(f"N={n} offset {index(o)}" for o in bad.offset)
 
 
 def table(rows, replicates=(), dt_errors=None):
@@ -77,6 +93,7 @@ def table(rows, replicates=(), dt_errors=None):
     Returns one row per point: the finest level's first run's row (its waveform measures) with mean_u_star /
     error_u_star replaced by the resolved value, plus levels, level_means, level_stat_errors, level_offset_sd,
     offsets, model, fs, order, resolution_error, n_finest, periodic_tolerance_met (the least periodic level's),
+    unknown_runs (the runs whose statistical error is unknown, which leave the point's error unknown: open),
     and the finest level's realisations (`realisations`; their spread is added to error_u_star).
     dt_errors: callable (D, Wo) -> the point's dt error (None: 0)."""
     df = pd.DataFrame(rows)
@@ -100,7 +117,8 @@ def table(rows, replicates=(), dt_errors=None):
                      "offsets": "/".join(str(k) for k in lv.offsets),
                      "level_means": "/".join(f"{x:+.4f}" for x in lv["mean"]),
                      "level_stat_errors": "/".join(f"{x:.4f}" for x in lv.stat_error),
-                     "level_offset_sd": "/".join("—" if math.isnan(x) else f"{x:.4f}" for x in lv.offset_sd), **rep})
+                     "level_offset_sd": "/".join("—" if math.isnan(x) else f"{x:.4f}" for x in lv.offset_sd),
+                     "unknown_runs": ", ".join(x for x in lv.unknown if x), **rep})
         out.append(fine)
     return pd.DataFrame(out).sort_values(["variant", "Wo", "D", "stiffness"]).reset_index(drop=True)
 

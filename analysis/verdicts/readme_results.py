@@ -35,7 +35,8 @@ def shown(df, min_rows=2):
 
 def mean_table(df, min_rows=2):
     """Wo rows × D columns of mean U* ± error_u_star (base runs, stiffness 1); markers: † not reproducible,
-    ‡ resolution error unknown, * not periodic (periodic_tolerance_met 0)."""
+    ‡ resolution error unknown (the default tier: the statistical error shown), ?§ error unknown at the resolved
+    tier (`open_sentence`), * not periodic (periodic_tolerance_met 0)."""
     b, Ds = shown(df, min_rows)
     lines = ["| Wo \\ D | " + " | ".join(f"{D:g}" for D in Ds) + " |", "|---|" + "---|" * len(Ds)]
     for Wo in sorted(b.Wo.unique()):
@@ -46,11 +47,29 @@ def mean_table(df, min_rows=2):
                 cells.append("")
                 continue
             r = r.iloc[0]
-            err = f"{r.error_u_star:.3f}" if np.isfinite(r.error_u_star) else f"{r.stat_error_u_star:.3f}‡"
+            if np.isfinite(r.error_u_star):
+                err = f"{r.error_u_star:.3f}"
+            elif "levels" in r:          # a resolved point: a level's error is unknown, the point is open
+                err = "?§"
+            else:
+                err = f"{r.stat_error_u_star:.3f}‡"
             mark = ("*" if r.periodic_tolerance_met < 1 else "") + ("†" if r.reproducible == 0 else "")
             cells.append(f"{r.mean_u_star:+.3f} ± {err}{mark}")
         lines.append(f"| {Wo:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+def open_sentence(df, min_rows=1):
+    """What the ?§ of a resolved table means, naming its open points and the runs that leave them open; None when
+    no shown point is open."""
+    b, Ds = shown(df, min_rows)
+    b = b[b.D.isin(Ds) & ~np.isfinite(b.error_u_star.astype(float))]
+    if not len(b):
+        return None
+    pts = "; ".join(f"D={r.D:g} Wo={r.Wo:g}" + (f" ({r.unknown_runs})" if isinstance(getattr(r, "unknown_runs", None), str)
+                                                 and r.unknown_runs else "") for r in b.itertuples())
+    return ("§ open, error unknown: a run of the ladder stopped before the periodic state and its beat means "
+            f"neither settle nor decay geometrically (analysis/runs/beats.decay_error): {pts}")
 
 
 def not_periodic(df, min_rows=2):
@@ -116,7 +135,7 @@ def block(df, report, resolved=None, resolved_runs=None):
         stale(subsection(report, "The claims at both tiers"), table, "claims at both tiers")
         ladders = sorted({str(x) for x in resolved.levels}, key=len)
         n = ladders[0] + (f" (the `fine` points {ladders[-1]})" if len(ladders) > 1 else "")
-        mark = not_periodic(resolved, min_rows=1)
+        mark = "; ".join(x for x in (not_periodic(resolved, min_rows=1), open_sentence(resolved)) if x)
         out += [f"The resolved tier (`snakemake resolved`; each point on its own grid ladder, N = {n}, "
                 f"{box_text(resolved)}; the report's section *The resolved tier* gives the rule): resolved mean U* "
                 f"± error{'; ' + mark if mark else ''}:", "",

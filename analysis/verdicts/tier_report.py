@@ -25,6 +25,20 @@ def _pm(v, e):
     return f"{v:+.3f} ± {e:.3f}" if np.isfinite(e) else f"{v:+.3f} ± ?"
 
 
+def open_points(table):
+    """The sentence naming the points whose error is unknown (open) and the runs that leave them so."""
+    bad = table[~np.isfinite(table.error_u_star.astype(float))]
+    if not len(bad):
+        return "No point is open: every level's statistical error is known."
+    runs = bad.unknown_runs if "unknown_runs" in bad else pd.Series([""] * len(bad), index=bad.index)
+    return (f"{len(bad)} point(s) open (error unknown; their claims stay unresolved): "
+            + "; ".join(f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g} ({r.variant})" + (f": {u}" if u else "")
+                        for r, u in zip(bad.itertuples(), runs))
+            + ". Those runs stopped before the periodic state and their beat means neither settle nor decay "
+              "geometrically (analysis/runs/beats.decay_error gives no limit), so no error can be stated; more "
+              "beats (resolved.finer_t_end) would decide them.")
+
+
 def _points(v, claim):
     """The tier points (variant, D, Wo, stiffness) of a claim's comparisons left open at the tier."""
     return tiers.open_points(v.loc[v.claim == claim, "resolved_comparisons"].iloc[0])
@@ -224,9 +238,10 @@ def markdown(default, table, runs, study, square=None):
              "ladders (`python -m analysis.verification.coverage`), + the nearest convergence case's dt error (+ the "
              "spread of two realisations where there are two). A level with several sub-grid offsets of the walls "
              "(`resolved.offsets`) is their mean, with their spread in its statistical error.", "",
-             f"{len(unperiodic)} point(s) whose finest level did not reach the periodic state by its t_end"
+             f"{len(unperiodic)} point(s) with a level that did not reach the periodic state by its t_end"
              + (": " + ", ".join(f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g} ({r.variant})"
-                                 for r in unperiodic.itertuples()) if len(unperiodic) else "") + ".", "",
+                                 for r in unperiodic.itertuples()) if len(unperiodic) else "") + ".",
+             open_points(table), "",
              "![resolved](figures/mean_ustar_vs_wo_resolved.png)", "",
              mv.assign(default=[_pm(a, b) for a, b in zip(mv.mean_u_star_default, mv.error_u_star_default)],
                        resolved=[_pm(a, b) for a, b in zip(mv.mean_u_star, mv.error_u_star)],

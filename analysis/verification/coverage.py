@@ -1,7 +1,7 @@
 """The coverage bench of the error procedure: synthetic grid ladders with a known limit φ₀ = 0, noise added per
 level, and how often the stated error of `analysis.verification.uncertainty.estimate` holds φ₀.
 
-    python -m analysis.verification.coverage [--draws 400] [--seed 1] [--out FILE.md] [--quick]
+    python -m analysis.verification.coverage [--draws 400] [--seed 1] [--out FILE.md] [--quick] [--noises 3 10 15]
 
 Shapes (cell size h relative to the finest level, h₁ = 1; each ladder scaled so that the finest pair's true
 difference |φ(h₂) − φ(h₁)| is 1):
@@ -25,6 +25,7 @@ ORDERS = (0.5, 1.0, 1.5, 2.0, 2.5)
 TURNS = ("turn inside", "turn beyond", "apparent 3")
 SHAPES = tuple(f"p={q:g}" for q in ORDERS) + TURNS
 NOISES = (0.0, 0.1, 0.3, 0.6, 1.0)
+HIGH_NOISES = (3.0, 10.0, 15.0)     # the resolved tier's own levels: offset noise up to 13.5x the finest difference
 LEVELS = (3, 4, 5, 7)
 RATIOS = (1.25, 1.5, 2.0)
 GOAL = 0.95
@@ -87,9 +88,13 @@ def main(argv=None):
     ap.add_argument("--draws", type=int, default=400)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--quick", action="store_true", help="levels 4 and 5, ratio 1.5 only")
+    ap.add_argument("--noises", type=float, nargs="+", help=f"noise levels (x the finest true difference; default "
+                    f"{' '.join(f'{x:g}' for x in NOISES)}; the tier's range: {' '.join(f'{x:g}' for x in HIGH_NOISES)})")
     ap.add_argument("--out")
     a = ap.parse_args(argv)
     kw = {"levels": (4, 5), "ratios": (1.5,)} if a.quick else {}
+    if a.noises:
+        kw["noises"] = tuple(a.noises)
     text = markdown(bench(draws=a.draws, seed=a.seed, **kw))
     print(text)
     if a.out:
