@@ -6,6 +6,9 @@ heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N
     python -m analysis.peers.ciona_compare mirror --n N [--beats 2] [--D 100] [--variant NAME] --out mirror_nN.yaml
                                                                          # the raw solver config
     python -m analysis.peers.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
+    python -m analysis.peers.ciona_compare study --n N --run D:LABEL=PATH [--run ...] --out OUTDIR
+                                                  # many beats and D: per beat, settled, attribution (ciona_study.py)
+    python -m analysis.peers.ciona_compare calibrate RUN.nc [...]   # the deep-occlusion front's depth
 
 Writes OUTDIR/ciona_compare_n{N}.md (one row per quantity, both codes side by side), .json (every scalar and
 the U*(t), occlusion and area series of both), ciona_ustar_n{N}.csv and ciona_overlay_n{N}.png (U*(t) of both).
@@ -194,6 +197,22 @@ def main(argv=None):
             q.add_argument("--out")
             a = q.parse_args(argv[1:])
             return combine(a.json, a.out)
+        if argv[:1] == ["study"]:
+            from analysis.peers.ciona_study import study
+            q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare study")
+            q.add_argument("--n", type=int, required=True)
+            q.add_argument("--run", action="append", required=True, help="D:LABEL=PATH (analysis/peers/ciona_study.py)")
+            q.add_argument("--out", required=True)
+            a = q.parse_args(argv[1:])
+            os.makedirs(a.out, exist_ok=True)
+            print(study(a.run, a.n, a.out))
+            return 0
+        if argv[:1] == ["calibrate"]:
+            from analysis.peers.ciona_study import calibrate
+            q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare calibrate")
+            q.add_argument("runs", nargs="+", help="heartpump mirror runs (with the FHN potential v)")
+            print(calibrate(q.parse_args(argv[1:]).runs))
+            return 0
         if argv[:1] == ["mirror"]:
             q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare mirror")
             q.add_argument("--n", type=int, required=True)

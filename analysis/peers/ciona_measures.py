@@ -8,11 +8,14 @@ frames and points, no loop over grid points).
 * occlusion: 1 − min gap / d over the flexible straight's facing points (gap = |outer − inner|);
 * the contraction front: per station the first time (beat 1) its gap drops below GAP_FRONT·d; reach = the
   farthest station (fraction of the straight) it reaches, speed = least-squares slope of station against time;
+  the deep-occlusion front the same at GAP_DEEP·d, a depth the wall reaches only where its muscle is excited
+  (calibrated against heartpump's FHN front; a passive wall pushed by the flow crosses 0.9 d but not it);
 * tube area: the polygon between the flexible straight's outer and inner points, (max − min)/mean and max/min."""
 import numpy as np
 
 SECTION_POINTS = 64
 GAP_FRONT = 0.9
+GAP_DEEP = 0.5           # the deep-occlusion front: gap < this × d (calibrated on heartpump's FHN front, solver/README)
 FHN_FRONT = 0.5          # heartpump's potential: a station is excited once v >= this
 
 
@@ -115,7 +118,9 @@ def measures(fr, beats=2, section=None):
     occ = occlusion(fr.flex_outer, fr.flex_inner, fr.d)
     s = station_fraction(fr.flex_outer[0], fr.straight)
     beat1 = tb < 1
-    fr_gap = front(tb[beat1], s, (gaps(fr.flex_outer, fr.flex_inner) < GAP_FRONT * fr.d)[beat1])
+    g = gaps(fr.flex_outer, fr.flex_inner)
+    fr_gap = front(tb[beat1], s, (g < GAP_FRONT * fr.d)[beat1])
+    fr_deep = front(tb[beat1], s, (g < GAP_DEEP * fr.d)[beat1])
     area = tube_area(fr.flex_outer, fr.flex_inner)
     out = {"code": fr.code, "t_beats": tb.tolist(), "u_star": u.tolist(), "occlusion": occ.tolist(),
            "area": area.tolist(), "section": list(sec), "section_width_over_d": (sec[2] - sec[1]) / fr.d,
@@ -123,6 +128,7 @@ def measures(fr, beats=2, section=None):
            "peak_occlusion_beat": beat_means(tb, occ, beats, np.max),
            "front_gap_reach": fr_gap["reach"], "front_gap_speed": fr_gap["speed"],
            "front_gap_speed_m_s": fr_gap["speed"] * fr.straight[1] * fr.f,
+           "front_deep_reach": fr_deep["reach"], "front_deep_speed": fr_deep["speed"],
            "area_initial": float(area[0]), "area_range_over_mean": float(np.ptp(area) / area.mean()),
            "area_max_over_min": float(area.max() / area.min()), "notes": list(fr.notes), **timing(fr)}
     if getattr(fr, "fhn", None) is not None:
