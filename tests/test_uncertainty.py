@@ -81,9 +81,10 @@ REDUCED = {"shapes": ("p=0.5", "p=1", "p=2", "turn inside", "apparent 3"), "nois
 
 @pytest.mark.slow
 def test_coverage_on_the_reduced_matrix():
-    """Four levels: every shape, noise and ratio holds the limit in >= 95 % of draws; three levels: every
-    monotone shape does."""
+    """Four levels: every shape, noise and ratio holds the limit in >= 95 % of draws, also at the tier's own
+    noise (10x the finest true difference); three levels: every monotone shape does."""
     df = pd.concat([coverage.bench(draws=150, seed=7, **REDUCED),
+                    coverage.bench(("p=1", "turn inside", "apparent 3"), (10.0,), (4,), (1.5,), 150, 7),
                     coverage.bench(("p=0.5", "p=1", "apparent 3"), (0.0, 0.3, 1.0), (3,), (1.5,), 150, 7)])
     low = df[df.coverage < coverage.GOAL]
     assert not len(low), low.to_string()

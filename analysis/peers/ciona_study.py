@@ -14,7 +14,7 @@ over its own whole beats, cached as OUTDIR/measures/<D>_<LABEL>.json. Writes OUT
 * attribution (per D, at beat 2 and at the last beat all runs of that D cover): each variant's change of the mean
   against the mirror, beside the gap C − mirror; the sum of the single changes; `all` (every difference at once)
   and its residual against the C, also as a share of the C's value;
-* fronts of beat 1: the contraction front (gap < 0.9 d) and the deep-occlusion front (gap < GAP_ACTIVE d), the same
+* fronts of beat 1: the contraction front (gap < 0.9 d) and the deep-occlusion front (gap < GAP_DEEP d), the same
   function for both codes, and heartpump's FHN front (v >= 0.5)."""
 import json
 import math
