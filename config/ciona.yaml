@@ -74,7 +74,7 @@ stability:
   stiffness: [1.0]
   Wo: [0.656]
   D: [100.0]
-report: {verification: false}           # the convergence and stability machinery counts time in beats of f = 1
+report: {verification: false}           # its convergence runs are opt-in here (`snakemake convergence`)
 resolved:                               # `snakemake resolved` (opt-in): the square box, the Ciona sweep's points
   D: [0.1, 1.0, 10.0, 100.0]
   Wo: [0.3, 0.656, 1.5]

@@ -60,6 +60,8 @@ def test_the_deep_front_tells_a_contraction_from_a_pushed_wall():
     shallow, deep = front(t, s, g < GAP_FRONT * d), front(t, s, g < GAP_DEEP * d)
     assert shallow["reach"] == pytest.approx(1.0)
     assert deep["reach"] == pytest.approx(0.5) and deep["speed"] == pytest.approx(1.0, rel=0.1)
+    pushed_length = st.passive_reach({"front_gap_reach": shallow["reach"], "front_deep_reach": deep["reach"]})
+    assert pushed_length == pytest.approx(0.5)                   # the half of the straight only the flow closed
 
 
 @pytest.mark.parametrize("text,needle", [("100C=x", "expected D:LABEL=PATH"), ("abc:C=x", "expected D:LABEL=PATH"),

@@ -15,7 +15,8 @@ over its own whole beats, cached as OUTDIR/measures/<D>_<LABEL>.json. Writes OUT
   against the mirror, beside the gap C − mirror; the sum of the single changes; `all` (every difference at once)
   and its residual against the C, also as a share of the C's value;
 * fronts of beat 1: the contraction front (gap < 0.9 d) and the deep-occlusion front (gap < GAP_DEEP d), the same
-  function for both codes, and heartpump's FHN front (v >= 0.5)."""
+  function for both codes, heartpump's FHN front (v >= 0.5), and the wall closed without excitation (the
+  0.9 d front's reach minus the deep front's)."""
 import json
 import math
 import os
@@ -23,7 +24,7 @@ import os
 import numpy as np
 
 from analysis.peers import ciona_model as cm
-from analysis.peers.ciona_measures import measures
+from analysis.peers.ciona_measures import GAP_DEEP, GAP_FRONT, measures
 from analysis.peers.ciona_read import BadInput, read_c, read_heartpump
 
 C, MIRROR = "C", "mirror"
@@ -109,6 +110,13 @@ def attribution(runs):
     return rows, last, summary
 
 
+def passive_reach(m):
+    """The length of straight (fraction) closed below GAP_FRONT·d in beat 1 but never below GAP_DEEP·d: the wall
+    the flow pushed in ahead of the excitation (the 0.9 d front's reach minus the deep front's)."""
+    a, b = m.get("front_gap_reach"), m.get("front_deep_reach")
+    return math.nan if a is None or b is None else a - b
+
+
 def _f(x, fmt="{:+.3f}"):
     return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else fmt.format(x)
 
@@ -148,13 +156,13 @@ def markdown(points, n):
             out.append(f"| residual all − C (share of C) | | {_f(s['residual2'])} ({s['residual2_share']:.1%}) | | "
                        f"{_f(s['residuallast'])} ({s['residuallast_share']:.1%}) |")
         out += ["", "Fronts of beat 1 (fraction of the straight reached; speed in straights per beat):", "",
-                "| run | gap < 0.9 d: reach, speed | deep occlusion: reach, speed | FHN v ≥ 0.5: reach, speed |",
-                "|---|---|---|---|"]
+                f"| run | gap < {GAP_FRONT:g} d: reach, speed | deep occlusion (gap < {GAP_DEEP:g} d): reach, speed | "
+                "FHN v ≥ 0.5: reach, speed | closed without excitation |", "|---|---|---|---|---|"]
         for x in labels:
             m = runs[x]
             cells = [f"{_f(m.get(k + '_reach'), '{:.3f}')}, {_f(m.get(k + '_speed'), '{:.3f}')}"
                      for k in ("front_gap", "front_deep", "front_fhn")]
-            out.append(f"| {x} | " + " | ".join(cells) + " |")
+            out.append(f"| {x} | " + " | ".join(cells) + f" | {_f(passive_reach(m), '{:.3f}')} |")
         out.append("")
     return "\n".join(out)
 
