@@ -16,7 +16,7 @@ import numpy as np
 SECTION_POINTS = 64
 GAP_FRONT = 0.9
 GAP_DEEP = 0.4           # the deep-occlusion front: gap < this × d. Calibrated (`ciona_compare calibrate`, solver/README):
-                         # at 0.4 d the mirror's front is within 0.015 of its FHN front (reach and speed) at D = 10 and 100
+                         # at 0.4 d the mirror's front is within 0.015 of its FHN front (reach and speed) at D = 10, 30, 100
 FHN_FRONT = 0.5          # heartpump's potential: a station is excited once v >= this
 
 
