@@ -99,13 +99,13 @@ stability:
 # (config/README.md).
 resolved:
   # four levels for every point: the least-squares error holds the limit in >= 98 % of synthetic 4-level ladders,
-  # while 3 levels cannot see a ladder that turns (analysis/README.md, coverage); 80 / 100 / 120 / 150 rows in the
-  # fitted box. Four sub-grid offsets at the two coarse levels, where the walls' position moves a mean most (sd
-  # 0.0098 at N = 128 and 0.0028 at 192, D = 0.1, Wo = 1), two at 192, one at 240. Estimated 4.08 core-h
-  # (python -m analysis.study.budget resolved), against 4.39 for the former 128/192/288 (+ 432) ladder.
-  n: [128, 160, 192, 240]
-  offsets: [4, 4, 2, 1]
-  fine: []                            # no rung beyond the ladder (a 240 -> 300 rung has no whole row count)
+  # while 3 levels cannot see a ladder that turns (analysis/README.md, coverage). The ladder the coverage bench and
+  # the budget chose (python -m analysis.study.ladder; analysis/README.md, "Which ladder"): levels spaced wider
+  # pay more than more offsets. Four sub-grid offsets at N = 128, where the walls' position moves a mean most
+  # (sd 0.0098 at N = 128, D = 0.1, Wo = 1), two at 168, one at 216 and 288.
+  n: [128, 168, 216, 288]
+  offsets: [4, 2, 1, 1]
+  fine: []                            # no rung beyond the ladder
   stiffness_points:                   # the d-claims: D = 0.1, 1 at s = 2, 4 in the base and fixed-occlusion sweeps
     - {D: 0.1, stiffness: 2.0, variant: base}
     - {D: 0.1, stiffness: 4.0, variant: base}
