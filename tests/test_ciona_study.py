@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analysis.peers import ciona_study as st
-from analysis.peers.ciona_measures import GAP_DEEP, GAP_FRONT, front, gaps
+from analysis.peers.ciona_measures import GAP_DEEP, GAP_FRONT, front, gaps, passive_neck
 from analysis.peers.ciona_read import BadInput
 
 
@@ -74,3 +74,45 @@ def test_bad_run_entries_are_refused_naming_them(text, needle):
 def test_a_label_twice_at_one_d_is_refused(tmp_path):
     with pytest.raises(BadInput, match="a second C run at D = 100"):
         st.study(["100:C=" + str(tmp_path / "a"), "100:C=" + str(tmp_path / "b")], 64, str(tmp_path))
+
+
+def neck_beat(neck_depth):
+    """40 frames of beat 1 over 21 stations: a contraction to 0.3 d over s <= 0.4, and one frame (t = 0.025) in
+    which the flow necks the wall it never reaches to `neck_depth` d at s = 0.8 (a triangle 0.15 wide)."""
+    t, s = np.arange(40) / 40, np.linspace(0, 1, 21)
+    gap = np.ones((40, 21))
+    gap[(s[None, :] <= t[:, None]) & (s[None, :] <= 0.4)] = 0.3
+    gap[1] = np.minimum(gap[1], 1 - (1 - neck_depth) * np.clip(1 - abs(s - 0.8) / 0.15, 0, None))
+    return t, s, gap
+
+
+def test_the_passive_neck_is_continuous_where_the_threshold_reach_jumps():
+    """A neck to 0.88 d and one to 0.91 d: the 0.9 d front's reach (and with it the wall 'closed without
+    excitation') jumps from 0.4 to 0 across the threshold; the neck moves by 0.03 and stays where it is."""
+    out = {}
+    for depth in (0.88, 0.91):
+        t, s, gap = neck_beat(depth)
+        shallow, deep = front(t, s, gap < GAP_FRONT), front(t, s, gap < GAP_DEEP)
+        out[depth] = (st.passive_reach({"front_gap_reach": shallow["reach"], "front_deep_reach": deep["reach"]}),
+                      passive_neck(t, s, gap))
+    assert out[0.88][0] == pytest.approx(0.4) and out[0.91][0] == pytest.approx(0.0)
+    for depth, (_, neck) in out.items():
+        assert neck["gap"] == pytest.approx(depth) and neck["s"] == pytest.approx(0.8)
+        assert neck["t"] == pytest.approx(0.025)
+
+
+def test_the_passive_neck_leaves_out_the_stations_the_contraction_reaches():
+    """The contracted stations (0.3 d) are deeper than the neck but excited: the neck is the 0.95 d at s = 0.8;
+    with every station contracted there is no neck."""
+    t, s, gap = neck_beat(0.95)
+    assert passive_neck(t, s, gap)["gap"] == pytest.approx(0.95)
+    gap[5:, :] = 0.3
+    assert math.isnan(passive_neck(t, s, gap)["gap"])
+
+
+def test_the_contraction_edge_is_not_a_neck():
+    """A station beside the contraction half closed (0.45 d at s = 0.45, 0.05 from the deep front's last station)
+    is the contraction's edge, not the flow's neck: the neck stays the 0.95 d at s = 0.8."""
+    t, s, gap = neck_beat(0.95)
+    gap[30:, 9] = 0.45
+    assert passive_neck(t, s, gap)["gap"] == pytest.approx(0.95) and passive_neck(t, s, gap)["s"] == pytest.approx(0.8)

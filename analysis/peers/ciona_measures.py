@@ -10,6 +10,9 @@ frames and points, no loop over grid points).
   farthest station (fraction of the straight) it reaches, speed = least-squares slope of station against time;
   the deep-occlusion front the same at GAP_DEEP·d, a depth the wall reaches only where its muscle is excited
   (calibrated against heartpump's FHN front; a passive wall pushed by the flow crosses 0.9 d but not it);
+* the passive neck: over the stations farther than NECK_MARGIN from any the deep front reaches in beat 1, the
+  smallest gap/d, its station and time: how far the flow alone closes the wall, a continuous number where the 0.9 d front's reach jumps with a
+  threshold crossing;
 * tube area: the polygon between the flexible straight's outer and inner points, (max − min)/mean and max/min."""
 import numpy as np
 
@@ -17,6 +20,8 @@ SECTION_POINTS = 64
 GAP_FRONT = 0.9
 GAP_DEEP = 0.4           # the deep-occlusion front: gap < this × d. Calibrated (`ciona_compare calibrate`, solver/README):
                          # at 0.4 d the mirror's front is within 0.015 of its FHN front (reach and speed) at D = 10, 30, 100
+NECK_MARGIN = 0.15       # straights: the contraction's own edge, where the gap rises from 0.4 d to 0.9 d, spans
+                         # 0.11-0.13 of the straight at the end of beat 1 in both codes (D = 10, 100; N = 128)
 FHN_FRONT = 0.5          # heartpump's potential: a station is excited once v >= this
 
 
@@ -84,6 +89,20 @@ def front(t, s, crossed):
     return {"reach": float(sh.max()), "speed": speed, "stations": int(hit.sum())}
 
 
+def passive_neck(t, s, gap_over_d, deep=GAP_DEEP, margin=NECK_MARGIN):
+    """The deepest closure of the wall where it is never excited: t (K,) times, s (S,) station fractions,
+    gap_over_d (K, S). Over the stations farther than `margin` (straights) from every station whose gap drops
+    below `deep` (those the deep front reaches, and the contraction's own edge beside them), the smallest gap/d
+    with its station and time: {'gap', 's', 't'} (nan when no station is that far)."""
+    reached = s[(gap_over_d < deep).any(axis=0)]
+    free = np.abs(s[:, None] - reached[None, :]).min(axis=1) > margin if reached.size else np.ones(s.size, bool)
+    if not free.any():
+        return {"gap": float("nan"), "s": float("nan"), "t": float("nan")}
+    g = np.where(free[None, :], gap_over_d, np.inf)
+    k, q = np.unravel_index(int(np.argmin(g)), g.shape)
+    return {"gap": float(g[k, q]), "s": float(s[q]), "t": float(t[k])}
+
+
 def station_fraction(flex_outer0, straight):
     """(S,) each flexible station's along position as a fraction of the straight from its start."""
     a0, length = straight
@@ -122,6 +141,7 @@ def measures(fr, beats=2, section=None):
     g = gaps(fr.flex_outer, fr.flex_inner)
     fr_gap = front(tb[beat1], s, (g < GAP_FRONT * fr.d)[beat1])
     fr_deep = front(tb[beat1], s, (g < GAP_DEEP * fr.d)[beat1])
+    neck = passive_neck(tb[beat1], s, g[beat1] / fr.d)
     area = tube_area(fr.flex_outer, fr.flex_inner)
     out = {"code": fr.code, "t_beats": tb.tolist(), "u_star": u.tolist(), "occlusion": occ.tolist(),
            "area": area.tolist(), "section": list(sec), "section_width_over_d": (sec[2] - sec[1]) / fr.d,
@@ -130,6 +150,7 @@ def measures(fr, beats=2, section=None):
            "front_gap_reach": fr_gap["reach"], "front_gap_speed": fr_gap["speed"],
            "front_gap_speed_m_s": fr_gap["speed"] * fr.straight[1] * fr.f,
            "front_deep_reach": fr_deep["reach"], "front_deep_speed": fr_deep["speed"],
+           "neck_gap": neck["gap"], "neck_s": neck["s"], "neck_t": neck["t"],
            "area_initial": float(area[0]), "area_range_over_mean": float(np.ptp(area) / area.mean()),
            "area_max_over_min": float(area.max() / area.min()), "notes": list(fr.notes), **timing(fr)}
     if getattr(fr, "fhn", None) is not None:

@@ -15,8 +15,9 @@ over its own whole beats, cached as OUTDIR/measures/<D>_<LABEL>.json. Writes OUT
   against the mirror, beside the gap C − mirror; the sum of the single changes; `all` (every difference at once)
   and its residual against the C, also as a share of the C's value;
 * fronts of beat 1: the contraction front (gap < 0.9 d) and the deep-occlusion front (gap < GAP_DEEP d), the same
-  function for both codes, heartpump's FHN front (v >= 0.5), and the wall closed without excitation (the
-  0.9 d front's reach minus the deep front's)."""
+  function for both codes, heartpump's FHN front (v >= 0.5), the wall closed without excitation (the
+  0.9 d front's reach minus the deep front's), and the passive neck (ciona_measures.passive_neck: the smallest
+  gap where the deep front never comes, with its station and time)."""
 import json
 import math
 import os
@@ -28,6 +29,7 @@ from analysis.peers.ciona_measures import GAP_DEEP, GAP_FRONT, measures
 from analysis.peers.ciona_read import BadInput, read_c, read_heartpump
 
 C, MIRROR = "C", "mirror"
+MEASURES_VERSION = 3        # bump when measures() gains or changes a key: older caches are measured again
 ORDER = [C, MIRROR] + [v for v in cm.VARIANTS if v != "all"] + ["all"]
 
 
@@ -52,16 +54,18 @@ def run_beats(fr):
 
 
 def measure(D, label, path, n, cache_dir):
-    """The measures dict of one run (read from the cache when it is newer than the run)."""
+    """The measures dict of one run (read from the cache when it is newer than the run and of MEASURES_VERSION)."""
     os.makedirs(cache_dir, exist_ok=True)
     cache = os.path.join(cache_dir, f"{D:g}_{label}.json")
     src = path if os.path.isfile(path) else os.path.join(path, "velv_valveless_test")
     if os.path.isfile(cache) and os.path.exists(src) and os.path.getmtime(cache) > os.path.getmtime(src):
-        return json.load(open(cache))
+        m = json.load(open(cache))
+        if m.get("measures_version") == MEASURES_VERSION:
+            return m
     fr = read_c(path, n, 1) if label == C else read_heartpump(path)
     beats = run_beats(fr)
     m = measures(fr, beats)
-    m.update(beats=beats, path=path, D=D, label=label)
+    m.update(beats=beats, path=path, D=D, label=label, measures_version=MEASURES_VERSION)
     with open(cache, "w") as fh:
         json.dump(m, fh)
     return m
@@ -157,12 +161,16 @@ def markdown(points, n):
                        f"{_f(s['residuallast'])} ({s['residuallast_share']:.1%}) |")
         out += ["", "Fronts of beat 1 (fraction of the straight reached; speed in straights per beat):", "",
                 f"| run | gap < {GAP_FRONT:g} d: reach, speed | deep occlusion (gap < {GAP_DEEP:g} d): reach, speed | "
-                "FHN v ≥ 0.5: reach, speed | closed without excitation |", "|---|---|---|---|---|"]
+                "FHN v ≥ 0.5: reach, speed | closed without excitation | passive neck: gap/d at s, t (beats) |",
+                "|---|---|---|---|---|---|"]
         for x in labels:
             m = runs[x]
             cells = [f"{_f(m.get(k + '_reach'), '{:.3f}')}, {_f(m.get(k + '_speed'), '{:.3f}')}"
                      for k in ("front_gap", "front_deep", "front_fhn")]
-            out.append(f"| {x} | " + " | ".join(cells) + f" | {_f(passive_reach(m), '{:.3f}')} |")
+            g = m.get("neck_gap")
+            neck = (f"{g:.3f} at {m['neck_s']:.2f}, {m['neck_t']:.2f}" if g is not None and math.isfinite(g)
+                    else "— (no station that far from the contraction)")
+            out.append(f"| {x} | " + " | ".join(cells) + f" | {_f(passive_reach(m), '{:.3f}')} | {neck} |")
         out.append("")
     return "\n".join(out)
 
