@@ -11,8 +11,8 @@ frames and points, no loop over grid points).
   the deep-occlusion front the same at GAP_DEEP·d, a depth the wall reaches only where its muscle is excited
   (calibrated against heartpump's FHN front; a passive wall pushed by the flow crosses 0.9 d but not it);
 * the passive neck: over the stations farther than NECK_MARGIN from any the deep front reaches in beat 1, the
-  smallest gap/d, its station and time: how far the flow alone closes the wall, a continuous number where the 0.9 d front's reach jumps with a
-  threshold crossing;
+  smallest gap/d, its station and time: how far the flow alone closes the wall, a continuous number where the
+  0.9 d front's reach jumps with a threshold crossing;
 * tube area: the polygon between the flexible straight's outer and inner points, (max − min)/mean and max/min."""
 import numpy as np
 

@@ -17,7 +17,7 @@ over its own whole beats, cached as OUTDIR/measures/<D>_<LABEL>.json. Writes OUT
 * fronts of beat 1: the contraction front (gap < 0.9 d) and the deep-occlusion front (gap < GAP_DEEP d), the same
   function for both codes, heartpump's FHN front (v >= 0.5), the wall closed without excitation (the
   0.9 d front's reach minus the deep front's), and the passive neck (ciona_measures.passive_neck: the smallest
-  gap where the deep front never comes, with its station and time)."""
+  gap away from the contraction, with its station and time)."""
 import json
 import math
 import os
