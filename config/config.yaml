@@ -100,11 +100,11 @@ stability:
 resolved:
   # four levels for every point: the least-squares error holds the limit in >= 98 % of synthetic 4-level ladders,
   # while 3 levels cannot see a ladder that turns (analysis/README.md, coverage). The ladder the coverage bench and
-  # the budget chose (python -m analysis.study.ladder; analysis/README.md, "Which ladder"): levels spaced wider
-  # pay more than more offsets. Four sub-grid offsets at N = 128, where the walls' position moves a mean most
-  # (sd 0.0098 at N = 128, D = 0.1, Wo = 1), two at 168, one at 216 and 288.
+  # the budget chose (python -m analysis.study.ladder; analysis/README.md, "Which ladder"), priced at the cost
+  # model's bias measured per grid size on a clean-clone tier: one sub-grid offset per level; more offsets at
+  # N = 128 (4/2/1/1) narrow the error but cost 2.87 h, over the 2.5 h budget.
   n: [128, 168, 216, 288]
-  offsets: [4, 2, 1, 1]
+  offsets: [1, 1, 1, 1]
   fine: []                            # no rung beyond the ladder
   stiffness_points:                   # the d-claims: D = 0.1, 1 at s = 2, 4 in the base and fixed-occlusion sweeps
     - {D: 0.1, stiffness: 2.0, variant: base}

@@ -124,3 +124,21 @@ def test_the_wall_is_read_from_the_solvers_own_done_line(tmp_path):
     m = budget.done_pattern(reworded).search("INFO ellipse: finished (12 steps, t = 1) in 3.5 s wall; first step "
                                              "0.1 s; 0.3 ms/step (t_end reached)")
     assert float(m.group(budget.RUN_WALL_FIELD + 1)) == 3.5
+
+
+def test_measured_by_size_groups_the_tier_runs_by_n_and_drops_late_jobs(text, tmp_path):
+    """by="size": tier runs per grid size (the n~N of their files), every other job "other"; `before` leaves out a
+    job written later (as if something else ran beside it): it counts as not measured."""
+    jobs = budget.parse(text)
+    runs = {r["benchmark"]: r for x, r in jobs if x == "resolved_run"}
+    n48 = runs["results/benchmarks/resolved/D~100.0_Wo~1.0_n~48.tsv"]
+    n96 = runs["results/benchmarks/resolved/D~0.1_Wo~1.0_n~96.tsv"]
+    _bench(tmp_path, n48["benchmark"], 3 * float(n48["est_core_s"]))
+    _bench(tmp_path, n96["benchmark"], 2 * float(n96["est_core_s"]))
+    rows = {row["size"]: row for row in budget.measured(jobs, str(tmp_path), by="size")}
+    assert rows[48]["measured / estimated"] == 3.0 and rows[96]["measured / estimated"] == 2.0
+    assert rows[96]["jobs"] == 4 and rows[96]["measured jobs"] == 1    # two tier points and the square's two at n~96
+    assert "other" in rows and rows["other"]["measured jobs"] == 0
+    os.utime(tmp_path / n96["benchmark"], (2e9, 2e9))                                # written "late"
+    rows = {row["size"]: row for row in budget.measured(jobs, str(tmp_path), by="size", before=1.9e9)}
+    assert rows[96]["measured jobs"] == 0 and rows[48]["measured jobs"] == 1

@@ -150,17 +150,34 @@ def _log_wall(path):
     return float(m.group(RUN_WALL_FIELD + 1)) if m else None
 
 
-def measured(jobs, workdir):
-    """The estimate beside the measurement, per rule and in total: for every costed job of `jobs` (a plan of the
-    whole target) that ran in `workdir` (`job_seconds`), its estimated and measured seconds. Ratios are
-    measured / estimated: of the sums, and the median, min and max over the jobs. Jobs not yet run are counted."""
-    rows = [(rule, float(res["est_core_s"]), job_seconds(res, workdir)) for rule, res in jobs if "est_core_s" in res]
+TIER_SIZE = re.compile(r"_n~(\d+)(?:_offset~\d+)?\.\w+$")    # a tier run's grid size, in its benchmark/log name
+
+
+def job_size(rule, res):
+    """The grid size of a tier run job (`resolved_*` rules: the n~N of its file names), else "other"."""
+    m = TIER_SIZE.search(res.get("benchmark", res.get("log", ""))) if rule.startswith("resolved_") else None
+    return int(m.group(1)) if m else "other"
+
+
+def measured(jobs, workdir, by="rule", before=None):
+    """The estimate beside the measurement, per rule (by="rule") or per tier grid size (by="size", `job_size`) and
+    in total: for every costed job of `jobs` (a plan of the whole target) that ran in `workdir` (`job_seconds`),
+    its estimated and measured seconds. Ratios are measured / estimated: of the sums, and the median, min and max
+    over the jobs. Jobs not yet run are counted. before: an epoch time; jobs whose benchmark (or log) was written
+    later are left out as not measured (to keep only the part of a run that had the machine to itself)."""
+    def got(res):
+        path = os.path.join(workdir, res.get("benchmark", res.get("log", "")))
+        if before is not None and (not os.path.exists(path) or os.path.getmtime(path) > before):
+            return None
+        return job_seconds(res, workdir)
+    rows = [(rule if by == "rule" else job_size(rule, res), float(res["est_core_s"]), got(res))
+            for rule, res in jobs if "est_core_s" in res]
     df = pd.DataFrame(rows, columns=["rule", "est", "got"])
     out = []
     for rule, g in list(df.groupby("rule", sort=False)) + [("total", df)]:
         ran = g.dropna(subset=["got"])
         ratio = ran["got"] / ran["est"].clip(lower=1.0)
-        out.append({"rule": rule, "jobs": len(g), "measured jobs": len(ran),
+        out.append({by: rule, "jobs": len(g), "measured jobs": len(ran),
                     "estimated core-h": round(ran["est"].sum() / 3600, 3),
                     "measured core-h": round(ran["got"].sum() / 3600, 3),
                     "measured / estimated": round(ran["got"].sum() / max(ran["est"].sum(), 1.0), 2),
@@ -190,7 +207,12 @@ def main(argv=None):
                     "directory instead of an empty one)")
     ap.add_argument("--measured", metavar="DIR", help="beside the estimate, what the benchmarks of a run in DIR "
                     "measured (per rule and in total), and the wall time of DIR's newest Snakemake log")
+    ap.add_argument("--by", choices=["rule", "size"], default="rule",
+                    help="group --measured per rule, or per tier grid size (every other job: other)")
+    ap.add_argument("--before", metavar="TIME", help="with --measured: only jobs written before TIME (ISO, e.g. "
+                    "2026-12-24T05:35): the part of a run that had the machine to itself")
     a = ap.parse_args(argv)
+    before = pd.Timestamp(a.before).timestamp() if a.before else None
     try:
         plans = {t: plan(t, a.configfile, a.pending) for t in a.targets}
     except UnreadablePlan as e:
@@ -199,7 +221,7 @@ def main(argv=None):
     if a.measured:
         for t, jobs in plans.items():
             print(f"\n{t}, measured in {a.measured}:\n")
-            print(pd.DataFrame(measured(jobs, a.measured)).to_markdown(index=False))
+            print(pd.DataFrame(measured(jobs, a.measured, a.by, before)).to_markdown(index=False))
         logs = sorted(glob.glob(os.path.join(a.measured, ".snakemake", "log", "*.snakemake.log")))
         if logs:
             print(f"\nwall time of {os.path.relpath(logs[-1], a.measured)}: {log_span(logs[-1]) / 3600:.2f} h")

@@ -15,7 +15,7 @@ the level as the pipeline does (`analysis.tier.offsets.level`; or, `--rules borr
 error U (in U*). The cost is the tier's own runs (the default study's N = 128 files are paid for by the study)
 from `analysis.study.cost.estimate_seconds` of each run's config, over all the tier's points, and the wall time of
 `snakemake resolved` from a clean clone adds the rest of its jobs (the budget's total for the configured ladder
-minus that ladder's tier runs) on 2 cores, times the model's measured bias.
+minus that ladder's tier runs) on 2 cores, each part times the model's bias measured at its grid size (`bias`).
 
 The rule: among the ladders of at least four levels (three cannot see a ladder that turns: the coverage
 bench) whose coverage is >= 0.95 in every scenario and whose wall estimate fits the 2.5 h budget, the one with the
@@ -41,9 +41,22 @@ CANDIDATES = [((128, 192, 288), (1, 1, 1)), ((128, 192, 288), (4, 2, 1)),
               ((128, 160, 192, 240), (1, 1, 1, 1)), ((128, 160, 192, 240), (4, 4, 2, 1)),
               ((128, 160, 200, 256), (4, 2, 1, 1)), ((128, 168, 216, 288), (1, 1, 1, 1)),
               ((128, 168, 216, 288), (4, 2, 1, 1)), ((128, 176, 240, 320), (1, 1, 1, 1)),
-              ((128, 192, 288, 432), (1, 1, 1, 1))]
+              ((128, 192, 288, 432), (1, 1, 1, 1)), ((128, 168, 216, 288), (2, 1, 1, 1)),
+              ((128, 168, 216, 288), (4, 1, 1, 1)), ((128, 160, 200, 256), (1, 1, 1, 1)),
+              ((128, 160, 200, 256), (2, 1, 1, 1)), ((128, 160, 200, 256), (4, 4, 2, 1))]
 MIN_LEVELS = 4                            # Eça & Hoekstra: fewer levels cannot see a ladder that turns
-BUDGET_H, CORES, BIAS = 2.5, 2, 1.10      # the tier's budget; the measured / model ratio (workflow/README.md)
+BUDGET_H, CORES = 2.5, 2                  # the tier's budget
+# The cost model's bias (measured / model) per tier grid size and for the target's other jobs: `python -m
+# analysis.study.budget resolved --measured DIR --by size --before T` on the clean-clone tier of 50ee388
+# (128/168/216/288, 4/2/1/1; its 199 run jobs that ended before anything else ran beside it; workflow/README.md).
+# Between measured sizes the bias is interpolated linearly in N, outside them it is the nearest one's.
+BIAS_BY_N, BIAS_OTHER = {128: 1.44, 168: 1.23, 216: 1.17, 288: 1.34}, 1.46
+
+
+def bias(n):
+    """The cost model's measured / model ratio at grid size n (`BIAS_BY_N`, interpolated in N)."""
+    ns = sorted(BIAS_BY_N)
+    return float(np.interp(n, ns, [BIAS_BY_N[k] for k in ns]))
 K_OWN = 3       # a level with fewer offsets borrows the offset sd of its nearest coarser level with this many
 
 
@@ -100,14 +113,23 @@ def skill(ns, ks, draws, seed=1, rule="own"):
     return out
 
 
-def tier_core_hours(study, ns, ks):
-    """Core-hours of the tier's own runs on ladder ns with ks offsets (the default study's file excluded)."""
+def tier_core_hours(study, ns, ks, per_size=False):
+    """Core-hours of the tier's own runs on ladder ns with ks offsets (the default study's file excluded), by the
+    cost model; per_size: a dict {N: core-hours} instead of the sum."""
     cfg = copy.deepcopy(study)
     cfg["resolved"].update(n=list(ns), offsets=list(ks), fine=[])
-    seconds = sum(cost.estimate_seconds(tier_runs.config(cfg, p, n, offset=i))
-                  for p, n, i in tier_runs.runs(cfg["resolved"])
-                  if not (i == 0 and tier_runs.is_default_run(cfg, n)))
-    return seconds / 3600
+    hours = dict.fromkeys(ns, 0.0)
+    for p, n, i in tier_runs.runs(cfg["resolved"]):
+        if not (i == 0 and tier_runs.is_default_run(cfg, n)):
+            hours[n] += cost.estimate_seconds(tier_runs.config(cfg, p, n, offset=i)) / 3600
+    return hours if per_size else sum(hours.values())
+
+
+def wall_hours(study, ns, ks, rest_core_h):
+    """Wall hours of `snakemake resolved` from a clean clone on CORES: the tier's runs per size times the model's
+    measured bias there (`bias`), plus the target's other jobs (rest_core_h, by the model) times BIAS_OTHER."""
+    hours = tier_core_hours(study, ns, ks, per_size=True)
+    return (sum(bias(n) * h for n, h in hours.items()) + BIAS_OTHER * rest_core_h) / CORES
 
 
 def table(study, draws=400, candidates=CANDIDATES, rest_core_h=None, rules=("own",)):
@@ -119,7 +141,7 @@ def table(study, draws=400, candidates=CANDIDATES, rest_core_h=None, rules=("own
         ch = tier_core_hours(study, ns, ks)
         row = {"ladder": "/".join(map(str, ns)), "offsets": "/".join(map(str, ks)), "rule": rule,
                "tier core-h": round(ch, 2)}
-        row["wall h"] = round(BIAS * (ch + rest_core_h) / CORES, 2) if rest_core_h is not None else math.nan
+        row["wall h"] = round(wall_hours(study, ns, ks, rest_core_h), 2) if rest_core_h is not None else math.nan
         sk = skill(ns, ks, draws, rule=rule)
         for name, (c, w) in sk.items():
             row[name] = f"{c:.2f} ({w:.3f})"
