@@ -1,13 +1,15 @@
 """What a target costs before anything runs: the estimated core-hours of any Snakemake target and config.
 
-    python -m analysis.study.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending]
+    python -m analysis.study.budget [TARGET ...] [--configfile config/paper.yaml] [--cores 2] [--pending] [--probe]
 
 Snakemake plans the target (a dry run in an empty working directory: the whole target as from a clean clone;
 --pending: what is left to run in the current directory),
 every racetrack run job carries the cost model's estimate as its resource `est_core_s` (analysis/study/cost.py: the
 measured seconds per beat at its N, scaled by its cells, × the beats it is expected to take), and this sums
 them. Other jobs (tables, figures, FHN cables, stability probes) are counted with their runtime request as an
-upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound."""
+upper bound. The wall estimate on C cores is max(sum / C, the longest job): perfect packing, a lower bound.
+--probe first times the model's calibration run on this machine (`analysis.study.probe`) and scales every run by
+that speed factor."""
 import argparse
 import glob
 import os
@@ -102,8 +104,10 @@ def plan(target, configfile=None, pending=False):
     return parse(dry_run(target, configfile, pending))
 
 
-def summarise(target, jobs, cores, configfile=None):
-    costed = [(r, float(res["est_core_s"])) for r, res in jobs if "est_core_s" in res]
+def summarise(target, jobs, cores, configfile=None, speed=1.0):
+    """One row of the estimate: jobs, core-hours, wall on `cores`; every run's estimate × `speed`, this machine's
+    speed factor against the model's calibration (`analysis.study.probe`; 1: the calibration day's machine)."""
+    costed = [(r, speed * float(res["est_core_s"])) for r, res in jobs if "est_core_s" in res]
     other = [(r, float(res.get("runtime", 0))) for r, res in jobs if "est_core_s" not in res]
     core_s = sum(s for _, s in costed)
     longest = max((s for _, s in costed), default=0.0)
@@ -111,7 +115,8 @@ def summarise(target, jobs, cores, configfile=None):
             "runs costed": len(costed), "core-hours": round(core_s / 3600, 2),
             f"wall h on {cores} cores": round(max(core_s / cores, longest) / 3600, 2),
             "longest run h": round(longest / 3600, 2),
-            "other jobs (request ≤ min)": f"{len(other)} (≤ {sum(m for _, m in other):.0f})"}
+            "other jobs (request ≤ min)": f"{len(other)} (≤ {sum(m for _, m in other):.0f})",
+            **({"speed factor": round(speed, 2)} if speed != 1.0 else {})}
 
 
 def benchmark_seconds(path):
@@ -211,13 +216,20 @@ def main(argv=None):
                     help="group --measured per rule, or per tier grid size (every other job: other)")
     ap.add_argument("--before", metavar="TIME", help="with --measured: only jobs written before TIME (ISO, e.g. "
                     "2026-12-24T05:35): the part of a run that had the machine to itself")
+    ap.add_argument("--probe", action="store_true", help="first time the model's calibration run on this machine "
+                    "(analysis.study.probe, a few seconds) and scale every estimate by its speed factor")
     a = ap.parse_args(argv)
+    speed = 1.0
+    if a.probe:
+        from analysis.study import probe      # the solver's bench case: only when asked for
+        speed = probe.speed_factor(probe.seconds_per_beat())
     before = pd.Timestamp(a.before).timestamp() if a.before else None
     try:
         plans = {t: plan(t, a.configfile, a.pending) for t in a.targets}
     except UnreadablePlan as e:
         raise SystemExit(f"analysis.study.budget: {e}") from None
-    print(pd.DataFrame([summarise(t, j, a.cores, a.configfile) for t, j in plans.items()]).to_markdown(index=False))
+    print(pd.DataFrame([summarise(t, j, a.cores, a.configfile, speed)
+                        for t, j in plans.items()]).to_markdown(index=False))
     if a.measured:
         for t, jobs in plans.items():
             print(f"\n{t}, measured in {a.measured}:\n")

@@ -1,0 +1,56 @@
+"""How fast this machine is today against the cost model's calibration: a few seconds of the calibration run.
+
+    python -m analysis.study.probe [--repeats 9]
+
+The cost model (`analysis.study.cost.SECONDS_PER_BEAT`) holds seconds per beat measured once, by
+`python -m solver.bench --threads 1 --schemes ab3`, on the default racetrack (D = 100, Wo = 1, `dt: auto`) at
+N = 128. Shared machines are not equally fast from day to day: on 2026-12-24 the same tier jobs took 2.4–2.8× as
+long as two days before, and the C program of the Ciona comparison 2.1× (workflow/README.md). The probe runs that
+same calibration case (the bench's own `racetrack_case`, one thread, ab3) for `repeats` blocks of steps after its
+warm-up and gives the median seconds per beat over the model's: the *speed factor*. `analysis.study.budget
+--probe` multiplies its estimates by it before a long target is started. It measures one core with the other one
+idle; the model's measured bias per grid size (`analysis.study.ladder.BIAS_BY_N`) covers two jobs side by side."""
+import argparse
+
+import numpy as np
+
+from analysis.study.cost import SECONDS_PER_BEAT
+from solver import bench                   # the solver's bench case: the exact run the model was calibrated on
+
+PROBE_N = 128                   # the calibration size probed
+BLOCK_STEPS = 500               # steps per timed block: ≈ 0.4 s at N = 128 on the calibration day
+
+
+def block_seconds_per_beat(repeats=9, n=PROBE_N, steps=BLOCK_STEPS):
+    """Seconds per beat of the model's calibration run at grid size n on this machine, now, once per block:
+    `repeats` blocks of `steps` steps, each block's seconds per step × the case's steps per beat."""
+    scene, sim = bench.racetrack_case(n, threads=1, scheme="ab3")
+    per_beat = round(scene.period / sim.dt)
+    return np.array([bench.time_steps(scene.model, sim.dt, steps, 1) * per_beat for _ in range(repeats)])
+
+
+def seconds_per_beat(repeats=9, n=PROBE_N, steps=BLOCK_STEPS):
+    """The median over `block_seconds_per_beat`'s blocks."""
+    return float(np.median(block_seconds_per_beat(repeats, n, steps)))
+
+
+def speed_factor(measured_seconds_per_beat, n=PROBE_N):
+    """measured / the model's seconds per beat at n: 1 on the calibration day's machine, 2 on one half as fast."""
+    if not np.isfinite(measured_seconds_per_beat) or measured_seconds_per_beat <= 0:
+        raise ValueError(f"probe: seconds per beat must be a positive number, got {measured_seconds_per_beat!r}")
+    return measured_seconds_per_beat / SECONDS_PER_BEAT[n]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=9)
+    a = ap.parse_args(argv)
+    blocks = block_seconds_per_beat(a.repeats)
+    got = float(np.median(blocks))
+    print(f"N = {PROBE_N}, default racetrack, one thread, ab3: {got:.2f} s per beat on this machine now (median of "
+          f"{a.repeats} blocks, {blocks.min():.2f}–{blocks.max():.2f}), {SECONDS_PER_BEAT[PROBE_N]:.2f} in the cost "
+          f"model: speed factor {speed_factor(got):.2f}")
+
+
+if __name__ == "__main__":
+    main()
