@@ -1,7 +1,9 @@
 """The machine-speed probe: the cost model's calibration run timed now, as a factor on the model's seconds per
 beat, and the budget's estimate scaled by it."""
+import json
 import math
 
+import numpy as np
 import pytest
 
 from analysis.study import budget, cost, probe
@@ -29,3 +31,15 @@ def test_the_budget_scales_every_run_by_the_speed_factor():
     assert one["core-hours"] == 3.0 and two["core-hours"] == 6.0
     assert two["wall h on 2 cores"] == 4.0 == two["longest run h"]                   # the longest run binds and two["speed factor"] == 2.0
     assert "speed factor" not in one
+
+
+def test_a_recorded_reading_holds_its_blocks_and_factor_and_reads_back_as_a_sentence(monkeypatch, tmp_path):
+    """record: the median of the blocks over the model's seconds per beat, written whole (no temp file left);
+    sentence: that factor and the blocks' range over the model."""
+    model = cost.SECONDS_PER_BEAT[probe.PROBE_N]
+    monkeypatch.setattr(probe, "block_seconds_per_beat", lambda repeats: np.array([1.5, 2.0, 3.0]) * model)
+    path = tmp_path / "probe.json"
+    got = probe.record(str(path))
+    assert got["speed_factor"] == pytest.approx(2.0) and json.loads(path.read_text()) == got
+    assert list(tmp_path.iterdir()) == [path]
+    assert "speed factor 2.00 (blocks 1.50–3.00)" in probe.sentence(str(path))

@@ -29,6 +29,7 @@ PATHS = re.compile(r"^\s*(benchmark|log): (.*)$")   # a job block's benchmark an
 RUN_WALL_FIELD = 3      # the wall seconds: the 4th field of the solver's DONE line
 STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
 NOTHING = "Nothing to be done"
+PROBE_FILE = "results/resolved/machine_probe.json"   # the resolved target's speed probe (rule machine_probe)
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))   # the repository
@@ -234,6 +235,10 @@ def main(argv=None):
         for t, jobs in plans.items():
             print(f"\n{t}, measured in {a.measured}:\n")
             print(pd.DataFrame(measured(jobs, a.measured, a.by, before)).to_markdown(index=False))
+        reading = os.path.join(a.measured, PROBE_FILE)
+        if os.path.exists(reading):
+            from analysis.study import probe
+            print(f"\n{probe.sentence(reading)}")
         logs = sorted(glob.glob(os.path.join(a.measured, ".snakemake", "log", "*.snakemake.log")))
         if logs:
             print(f"\nwall time of {os.path.relpath(logs[-1], a.measured)}: {log_span(logs[-1]) / 3600:.2f} h")

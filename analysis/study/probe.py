@@ -11,6 +11,9 @@ warm-up and gives the median seconds per beat over the model's: the *speed facto
 --probe` multiplies its estimates by it before a long target is started. It measures one core with the other one
 idle; the model's measured bias per grid size (`analysis.study.ladder.BIAS_BY_N`) covers two jobs side by side."""
 import argparse
+import datetime
+import json
+import os
 
 import numpy as np
 
@@ -39,6 +42,32 @@ def speed_factor(measured_seconds_per_beat, n=PROBE_N):
     if not np.isfinite(measured_seconds_per_beat) or measured_seconds_per_beat <= 0:
         raise ValueError(f"probe: seconds per beat must be a positive number, got {measured_seconds_per_beat!r}")
     return measured_seconds_per_beat / SECONDS_PER_BEAT[n]
+
+
+def record(path, repeats=9):
+    """Probe now and write the reading to `path` as JSON (temp file, then rename): the UTC time, the blocks' and
+    the median seconds per beat, the model's, and the speed factor. The `resolved` target's first job does this
+    (rule machine_probe), so that every tier's measured cost carries the speed of the machine it ran on."""
+    blocks = block_seconds_per_beat(repeats)
+    got = float(np.median(blocks))
+    reading = {"time_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+               "n": PROBE_N, "seconds_per_beat": got, "blocks_seconds_per_beat": blocks.tolist(),
+               "model_seconds_per_beat": SECONDS_PER_BEAT[PROBE_N], "speed_factor": speed_factor(got)}
+    tmp = f"{path}.tmp"
+    with open(tmp, "w") as fh:
+        json.dump(reading, fh, indent=1)
+    os.replace(tmp, path)
+    return reading
+
+
+def sentence(path):
+    """One line on a recorded reading: the speed factor, the blocks' range over the model and the time."""
+    with open(path) as fh:
+        r = json.load(fh)
+    lo, hi = (x / r["model_seconds_per_beat"] for x in (min(r["blocks_seconds_per_beat"]),
+                                                        max(r["blocks_seconds_per_beat"])))
+    return (f"machine probe at {r['time_utc']}: speed factor {r['speed_factor']:.2f} (blocks {lo:.2f}–{hi:.2f}) "
+            "against the cost model's calibration")
 
 
 def main(argv=None):

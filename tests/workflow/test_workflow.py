@@ -245,6 +245,8 @@ def test_smoke_resolved_target_and_its_report_section(smoke):
     p = smk("resolved", "--cores", "2", "-d", str(smoke), *cfg)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     res = smoke / "results"
+    probe = json.loads((res / "resolved" / "machine_probe.json").read_text())     # the machine's speed, first
+    assert probe["speed_factor"] > 0 and len(probe["blocks_seconds_per_beat"]) == 9
     t = pd.read_csv(res / "tables" / "resolved.csv")
     assert sorted(zip(t.variant, t.D, t.stiffness)) == [("base", 0.1, 1.0), ("base", 100.0, 1.0),
                                                           ("fixed_occlusion", 0.1, 0.5)]

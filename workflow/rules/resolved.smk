@@ -17,6 +17,7 @@ RES_SQUARE = {
     tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)
 }
 RES_OUT = [
+    "results/resolved/machine_probe.json",
     "results/tables/resolved.csv",
     "results/tables/resolved_runs.csv",
     "results/resolved.md",
@@ -27,6 +28,23 @@ RES_OUT = [
 rule resolved:
     input:
         RES_OUT,
+
+
+# the machine's speed against the cost model (analysis/study/probe.py), first of all jobs: a tier's measured cost
+# is quoted with the speed of the machine it ran on
+rule machine_probe:
+    output:
+        "results/resolved/machine_probe.json",
+    log:
+        "results/logs/resolved/machine_probe.log",
+    priority: 1000000000
+    conda:
+        "../envs/heartpump.yaml"
+    threads: 1
+    resources:
+        runtime=5,
+    script:
+        "../scripts/probe.py"
 
 
 rule resolved_run:
