@@ -21,6 +21,7 @@ from collections import Counter
 
 import pandas as pd
 
+from analysis.study import probe
 from solver.simulation import DONE
 
 JOB = re.compile(r"^\s*rule (\w+):\s*$")
@@ -222,7 +223,6 @@ def main(argv=None):
     a = ap.parse_args(argv)
     speed = 1.0
     if a.probe:
-        from analysis.study import probe      # the solver's bench case: only when asked for
         speed = probe.speed_factor(probe.seconds_per_beat())
     before = pd.Timestamp(a.before).timestamp() if a.before else None
     try:
@@ -237,7 +237,6 @@ def main(argv=None):
             print(pd.DataFrame(measured(jobs, a.measured, a.by, before)).to_markdown(index=False))
         reading = os.path.join(a.measured, PROBE_FILE)
         if os.path.exists(reading):
-            from analysis.study import probe
             print(f"\n{probe.sentence(reading)}")
         logs = sorted(glob.glob(os.path.join(a.measured, ".snakemake", "log", "*.snakemake.log")))
         if logs:
