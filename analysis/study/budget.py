@@ -30,7 +30,6 @@ PATHS = re.compile(r"^\s*(benchmark|log): (.*)$")   # a job block's benchmark an
 RUN_WALL_FIELD = 3      # the wall seconds: the 4th field of the solver's DONE line
 STATS = re.compile(r"^Job stats:\s*\n\s*job\s+count\s*\n[-\s]+\n((?:\s*\w+\s+\d+\s*\n)+)", re.M)
 NOTHING = "Nothing to be done"
-PROBE_FILE = "results/resolved/machine_probe.json"   # the resolved target's speed probe (rule machine_probe)
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))   # the repository
@@ -223,7 +222,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     speed = 1.0
     if a.probe:
-        speed = probe.speed_factor(probe.seconds_per_beat())
+        speed = probe.reading()["speed_factor"]
     before = pd.Timestamp(a.before).timestamp() if a.before else None
     try:
         plans = {t: plan(t, a.configfile, a.pending) for t in a.targets}
@@ -235,7 +234,7 @@ def main(argv=None):
         for t, jobs in plans.items():
             print(f"\n{t}, measured in {a.measured}:\n")
             print(pd.DataFrame(measured(jobs, a.measured, a.by, before)).to_markdown(index=False))
-        reading = os.path.join(a.measured, PROBE_FILE)
+        reading = os.path.join(a.measured, probe.PROBE_FILE)
         if os.path.exists(reading):
             print(f"\n{probe.sentence(reading)}")
         logs = sorted(glob.glob(os.path.join(a.measured, ".snakemake", "log", "*.snakemake.log")))

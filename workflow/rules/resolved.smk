@@ -4,6 +4,7 @@
 # decided from them beside the default tier. The rung at the default N in the study's box is the default
 # study's own run (analysis/study/tier_runs.py: one simulation, one file).
 from analysis.study import tier_runs as tier
+from analysis.study.probe import PROBE_FILE
 
 RES = config["resolved"]
 RES_LEVELS = tier.levels(RES)
@@ -17,7 +18,7 @@ RES_SQUARE = {
     tier.square_path(config, D, Wo): [D, Wo] for D, Wo in tier.square_points(config)
 }
 RES_OUT = [
-    "results/resolved/machine_probe.json",
+    PROBE_FILE,
     "results/tables/resolved.csv",
     "results/tables/resolved_runs.csv",
     "results/resolved.md",
@@ -34,7 +35,7 @@ rule resolved:
 # is quoted with the speed of the machine it ran on
 rule machine_probe:
     output:
-        "results/resolved/machine_probe.json",
+        PROBE_FILE,
     log:
         "results/logs/resolved/machine_probe.log",
     priority: 1000000000
