@@ -14,15 +14,15 @@ point whose `reproducible` == 0 it is open. Quantities without an error estimate
 fraction) are decided only beyond a stated factor. A claim made per Wo (or per D) is contradicted if any Wo is
 decidedly against, supported if all are decidedly for, else unresolved.
 """
-import contextvars
-import math
 from itertools import combinations
 
 import numpy as np
 import pandas as pd
 
-SUPPORTED, CONTRADICTED, UNRESOLVED = "supported", "contradicted", "unresolved"
-FOR, OPEN, AGAINST = 1, 0, -1
+from analysis.verdicts.outcomes import (AGAINST, CONTRADICTED, FOR, OPEN, PAIRED, SUPPORTED, UNRESOLVED,  # noqa: F401
+                                        WORD, Missing, blocked, compare, decide, decide_ratio, finish, pm,
+                                        prepare, present_wos, row, select, value_of)
+
 D_PERISTALTIC, D_DSP = 100.0, 0.1      # the paper's two extreme regimes
 LITTLE_FRACTION = 0.25                 # (b) "little flow": |U*(0.1)| < this x |U*(100)| at the same Wo
 PEAK_WO, PEAK_WO_FACTOR = 0.8, 1.5     # (c) "Wo ~ 0.8": Wo within a factor 1.5 of 0.8 (0.53 ... 1.2)
@@ -35,171 +35,51 @@ BACKFLOW_RATIO = 1.25                  # (g) "less backflow": smaller by this fa
 WO_D_SWEEP_FIGS = (0.1, 1.0, 10.0)     # Wo of the paper's D = 0.1 / D = 100 time-series figures
 WO_DIFF_FIGS = (0.1, 10.0)             # Wo of the paper's figure comparing D (Fig. HT_Electro_Wo_diff)
 PEAKS = {"forward_peaks": {0.1: 2, 10.0: 1}, "backward_peaks": {0.1: 1, 10.0: 2}}   # (f)
-WORD = {FOR: "for", AGAINST: "against"}
-
-
-_PAIRED = contextvars.ContextVar("paired", default=None)   # evaluate(paired=...): terms -> paired estimate
-
-
-class Missing(Exception):
-    """Data a rule needs is absent: the claim is unresolved with this reason."""
-
-
-def _prepare(df):
-    t = df.copy()
-    if "variant" not in t:
-        t["variant"] = "base"
-    if "stiffness" not in t:
-        t["stiffness"] = 1.0
-    err = t.get("error_u_star")
-    if err is None and {"resolution_error", "stat_error_u_star"} <= set(t.columns):
-        err = t.resolution_error + t.stat_error_u_star
-    t["err"] = np.nan if err is None else err.astype(float)
-    t["rep"] = t["reproducible"] if "reproducible" in t else -1
-    t = t.sort_values("N") if "N" in t else t
-    return t.drop_duplicates(["variant", "D", "Wo", "stiffness"], keep="last").reset_index(drop=True)
-
-
-def _rows(t, D=None, Wo=None, stiffness=1.0, variant="base"):
-    m = (t.variant == variant) & np.isclose(t.stiffness, stiffness)
-    if D is not None:
-        m &= np.isclose(t.D, D)
-    if Wo is not None:
-        m &= np.isclose(t.Wo, Wo)
-    return t[m].sort_values(["Wo", "D", "stiffness"])
-
-
-def _get(t, D, Wo, stiffness=1.0, variant="base"):
-    g = _rows(t, D, Wo, stiffness, variant)
-    return g.iloc[0] if len(g) else None
-
-
-def _present(t, wos):
-    """The Wo values of a claim's fixed list within the table's Wo span: a table restricted to a regime (e.g.
-    Wo <= 3) leaves the others out of the claim instead of counting them as open, while a Wo inside the span
-    without its run stays open ("run missing"); none: Missing."""
-    lo, hi = (t.Wo.min(), t.Wo.max()) if len(t) else (np.nan, np.nan)
-    have = [Wo for Wo in wos if lo * (1 - 1e-9) <= Wo <= hi * (1 + 1e-9)]
-    if not have:
-        raise Missing(f"no runs at Wo {', '.join(f'{w:g}' for w in wos)}")
-    return have
-
-
-def _blocked(*rows):
-    bad = [f"D={r.D:g} Wo={r.Wo:g} s={r.stiffness:g}" for r in rows if r.rep == 0]
-    return "not reproducible: " + ", ".join(bad) if bad else None
-
-
-def decide(diff, err, blocked=None):
-    """Outcome of "diff > 0" given its error: FOR / AGAINST when |diff| > err, else OPEN with the reason."""
-    why = blocked or ("value missing" if not np.isfinite(diff) else "error unknown" if not np.isfinite(err) else None)
-    if why:
-        return OPEN, why
-    return (FOR, "for") if diff > err else (AGAINST, "against") if -diff > err else (OPEN, "within errors")
-
-
-def _compare(terms, blocked=None):
-    """Outcome of "Σ w·f(U*) > 0" over terms (row, weight, magnitude; f = |·| where magnitude). Per point: the
-    sum with the errors summed, Σ |w|·err. Where evaluate was given a paired estimate (the resolved tier's runs
-    share grid and sub-grid offset, analysis/tier/paired.py) and it covers the rows, the paired difference and
-    its own error decide. Returns (outcome, reason, numbers: per_point, per_point_error, paired, paired_error)."""
-    f = lambda r, mag: abs(float(r.mean_u_star)) if mag else float(r.mean_u_star)
-    diff = sum(w * f(r, mag) for r, w, mag in terms)
-    err = sum(abs(w) * float(r.err) for r, w, _ in terms)
-    pair = _PAIRED.get()
-    p = pair([((r.variant, float(r.D), float(r.Wo), float(r.stiffness)), w, mag) for r, w, mag in terms]) \
-        if pair else None
-    nums = {"per_point": diff, "per_point_error": err, "paired": math.nan, "paired_error": math.nan}
-    if p is None:
-        return (*decide(diff, err, blocked), nums)
-    nums.update(paired=p["value"], paired_error=p["error"])
-    o, why = decide(p["value"], p["error"], blocked)
-    return o, f"{why}; paired Δ={_pm(p['value'], p['error'])} vs per point {_pm(diff, err)}", nums
-
-
-def _decide_ratio(x, y, factor, blocked=None):
-    """Outcome of "x > y" for non-negative quantities without errors: decided beyond a factor either way."""
-    why = blocked or (None if np.isfinite(x) and np.isfinite(y) else "value missing")
-    if why:
-        return OPEN, why
-    return (FOR, "for") if x > factor * y else (AGAINST, "against") if factor * x < y else \
-        (OPEN, f"within a factor {factor:g}")
-
-
-def _verdict(outcomes):
-    if any(o == AGAINST for o in outcomes):
-        return CONTRADICTED
-    return SUPPORTED if outcomes and all(o == FOR for o in outcomes) else UNRESOLVED
-
-
-def _pm(v, e):
-    return f"{v:+.3f}±{e:.3f}" if np.isfinite(e) else f"{v:+.3f}±?"
-
-
-def _val(magnitude):
-    return (lambda r: abs(r.mean_u_star)) if magnitude else (lambda r: r.mean_u_star)
-
-
-def _point(r):
-    return {"variant": r.variant, "D": float(r.D), "Wo": float(r.Wo), "stiffness": float(r.stiffness),
-            "value": float(r.mean_u_star) if "mean_u_star" in r else math.nan, "error": float(r.err)}
-
-
-def _finish(parts):
-    """parts: (outcome, text), (outcome, text, rows the comparison read) or (..., rows, numbers of `_compare`).
-    Returns the verdict, the deciding text and the comparisons: one dict per part with its outcome (FOR / OPEN /
-    AGAINST), text, points (the rows it read: variant, D, Wo, stiffness, value, error; empty when a run was
-    missing) and, for a difference of means, its numbers per point and paired (`_compare`; else empty)."""
-    if not parts:
-        raise Missing("no runs the rule can use")
-    comps = [{"outcome": p[0], "text": p[1], "points": [_point(r) for r in (p[2] if len(p) > 2 else [])],
-              "numbers": p[3] if len(p) > 3 else {}} for p in parts]
-    return _verdict([p[0] for p in parts]), "; ".join(p[1] for p in parts), comps
 
 
 def claim_a(t, magnitude):
-    val, lab = _val(magnitude), "|U*|" if magnitude else "U*"
+    val, lab = value_of(magnitude), "|U*|" if magnitude else "U*"
     parts = []
-    for Wo in sorted(_rows(t).Wo.unique()):
-        g = _rows(t, Wo=Wo)
+    for Wo in sorted(select(t).Wo.unique()):
+        g = select(t, Wo=Wo)
         top, others = g[np.isclose(g.D, D_PERISTALTIC)], g[~np.isclose(g.D, D_PERISTALTIC)]
         if top.empty or others.empty:
             continue
         a = top.iloc[0]
-        res = [(*_compare([(a, 1.0, magnitude), (b, -1.0, magnitude)], _blocked(a, b)), b)
+        res = [(*compare([(a, 1.0, magnitude), (b, -1.0, magnitude)], blocked(a, b)), b)
                for _, b in others.iterrows()]
         o, why, nums, b = min(res, key=lambda x: (x[0], -val(x[3])))   # the worst case decides; ties: largest other
-        parts.append((o, f"Wo={Wo:g}: {lab}(100)={_pm(val(a), a.err)} vs {'best other ' if o == FOR else ''}"
-                         f"D={b.D:g} {_pm(val(b), b.err)} [{why}]", [a, b], nums))
-    return _finish(parts)
+        parts.append((o, f"Wo={Wo:g}: {lab}(100)={pm(val(a), a.err)} vs {'best other ' if o == FOR else ''}"
+                         f"D={b.D:g} {pm(val(b), b.err)} [{why}]", [a, b], nums))
+    return finish(parts)
 
 
 def claim_b(t):
     parts = []
-    for Wo in sorted(_rows(t).Wo.unique()):
-        lo, hi = _get(t, D_DSP, Wo), _get(t, D_PERISTALTIC, Wo)
+    for Wo in sorted(select(t).Wo.unique()):
+        lo, hi = row(t, D_DSP, Wo), row(t, D_PERISTALTIC, Wo)
         if lo is None or hi is None:
             continue
-        o, why, nums = _compare([(hi, LITTLE_FRACTION, True), (lo, -1.0, True)], _blocked(lo, hi))
-        parts.append((o, f"Wo={Wo:g}: |U*(0.1)|={_pm(abs(lo.mean_u_star), lo.err)} vs {LITTLE_FRACTION:g}|U*(100)|="
-                         f"{_pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]", [lo, hi],
+        o, why, nums = compare([(hi, LITTLE_FRACTION, True), (lo, -1.0, True)], blocked(lo, hi))
+        parts.append((o, f"Wo={Wo:g}: |U*(0.1)|={pm(abs(lo.mean_u_star), lo.err)} vs {LITTLE_FRACTION:g}|U*(100)|="
+                         f"{pm(LITTLE_FRACTION * abs(hi.mean_u_star), LITTLE_FRACTION * hi.err)} [{why}]", [lo, hi],
                       nums))
-    return _finish(parts)
+    return finish(parts)
 
 
 def claim_c(t, magnitude):
-    val = _val(magnitude)
-    g = _rows(t, D=D_PERISTALTIC)
+    val = value_of(magnitude)
+    g = select(t, D=D_PERISTALTIC)
     g = g[g.Wo <= WO_MAX * (1 + 1e-9)]
     near = (g.Wo >= PEAK_WO / PEAK_WO_FACTOR) & (g.Wo <= PEAK_WO * PEAK_WO_FACTOR)
     if not near.any():
         raise Missing(f"no D=100 run with Wo in [{PEAK_WO / PEAK_WO_FACTOR:.2g}, {PEAK_WO * PEAK_WO_FACTOR:.2g}]")
     p = max((r for _, r in g[near].iterrows()), key=val)
-    parts = [(_compare([(p, 1.0, magnitude), (r, -1.0, magnitude)], _blocked(p, r)), r)
+    parts = [(compare([(p, 1.0, magnitude), (r, -1.0, magnitude)], blocked(p, r)), r)
              for _, r in g[~near].iterrows()]
-    parts = [(o, f"Wo={r.Wo:g}: {_pm(val(r), r.err)} [{why}]", [p, r], nums) for (o, why, nums), r in parts]
-    verdict, text, comps = _finish(parts)
-    return verdict, f"peak near {PEAK_WO:g}: Wo={p.Wo:g} {_pm(val(p), p.err)}; " + text, comps
+    parts = [(o, f"Wo={r.Wo:g}: {pm(val(r), r.err)} [{why}]", [p, r], nums) for (o, why, nums), r in parts]
+    v, text, comps = finish(parts)
+    return v, f"peak near {PEAK_WO:g}: Wo={p.Wo:g} {pm(val(p), p.err)}; " + text, comps
 
 
 def _sweep(t, variant):
@@ -207,25 +87,25 @@ def _sweep(t, variant):
     if sw.empty:
         raise Missing(f"no {variant} stiffness-sweep rows")
     for (D, Wo), g in sw.groupby(["D", "Wo"]):
-        ref = _get(t, D, Wo, 1.0, variant)
-        yield D, Wo, g.sort_values("stiffness"), ref if ref is not None else _get(t, D, Wo)
+        ref = row(t, D, Wo, 1.0, variant)
+        yield D, Wo, g.sort_values("stiffness"), ref if ref is not None else row(t, D, Wo)
 
 
 def claim_d_gain(t, variant, magnitude):
-    val, parts = _val(magnitude), []
+    val, parts = value_of(magnitude), []
     for D, Wo, g, ref in _sweep(t, variant):
-        peri, up = _get(t, D_PERISTALTIC, Wo), g[g.stiffness > 1]
+        peri, up = row(t, D_PERISTALTIC, Wo), g[g.stiffness > 1]
         if ref is None or peri is None or up.empty:
             parts.append((OPEN, f"D={D:g}: no stiffness-1, D=100 or stiffness > 1 run at Wo={Wo:g}"))
             continue
         thr, e_thr = GAIN_FRACTION * abs(peri.mean_u_star), GAIN_FRACTION * peri.err
-        res = [(*_compare([(peri, GAIN_FRACTION, True), (r, -1.0, magnitude), (ref, 1.0, magnitude)],
-                          _blocked(r, ref, peri)), r) for _, r in up.iterrows()]
+        res = [(*compare([(peri, GAIN_FRACTION, True), (r, -1.0, magnitude), (ref, 1.0, magnitude)],
+                          blocked(r, ref, peri)), r) for _, r in up.iterrows()]
         o, why, nums, r = min(res, key=lambda x: (x[0], -val(x[3])))
         parts.append((o, f"D={D:g} Wo={Wo:g}: gain at s={r.stiffness:g} "
-                         f"{_pm(val(r) - val(ref), r.err + ref.err)} vs {GAIN_FRACTION:g}|U*(100)|={_pm(thr, e_thr)}"
+                         f"{pm(val(r) - val(ref), r.err + ref.err)} vs {GAIN_FRACTION:g}|U*(100)|={pm(thr, e_thr)}"
                          f" [{why}]", [r, ref, peri], nums))
-    return _finish(parts)
+    return finish(parts)
 
 
 def _line_misfit(x, y, e):
@@ -262,45 +142,45 @@ def claim_d_nonlinear(t, variant):
         parts.append((o, f"D={D:g} Wo={Wo:g}: best line misses by {z:.2f} x the errors; max(|residual| + "
                          f"error)={dev.max():.3f}, fitted change {change:.3f} [{why}]",
                       [r for _, r in pts.iterrows()]))
-    return _finish(parts)
+    return finish(parts)
 
 
 def _more(t, col, d_more, d_less, factor, wos, name):
     """Per Wo: col(d_more) > factor x col(d_less) -> for, col(d_more) x factor < col(d_less) -> against."""
     parts = []
-    for Wo in _present(t, wos):
-        hi, lo = _get(t, d_more, Wo), _get(t, d_less, Wo)
+    for Wo in present_wos(t, wos):
+        hi, lo = row(t, d_more, Wo), row(t, d_less, Wo)
         if hi is None or lo is None:
             parts.append((OPEN, f"Wo={Wo:g}: run missing"))
             continue
-        o, why = _decide_ratio(hi[col], lo[col], factor, _blocked(hi, lo))
+        o, why = decide_ratio(hi[col], lo[col], factor, blocked(hi, lo))
         parts.append((o, f"Wo={Wo:g}: {name}({d_more:g})={hi[col]:.3g} vs {name}({d_less:g})={lo[col]:.3g} [{why}]",
                       [hi, lo]))
-    return _finish(parts)
+    return finish(parts)
 
 
 def claim_f(t, col):
     parts = []
-    for Wo in _present(t, list(PEAKS[col])):
+    for Wo in present_wos(t, list(PEAKS[col])):
         want = PEAKS[col][Wo]
-        r = _get(t, D_PERISTALTIC, Wo)
-        why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(r[col]) else "value missing")
+        r = row(t, D_PERISTALTIC, Wo)
+        why = "run missing" if r is None else blocked(r) or (None if np.isfinite(r[col]) else "value missing")
         o = OPEN if why else FOR if int(r[col]) == want else AGAINST
         parts.append((o, f"Wo={Wo:g}: " + (why or f"{int(r[col])} peak(s), paper {want} [{WORD[o]}]"),
                       [] if r is None else [r]))
-    return _finish(parts)
+    return finish(parts)
 
 
 def claim_g_remains(t):
     parts = []
-    for Wo in _present(t, WO_DIFF_FIGS):
-        r = _get(t, D_PERISTALTIC, Wo)
+    for Wo in present_wos(t, WO_DIFF_FIGS):
+        r = row(t, D_PERISTALTIC, Wo)
         bf = np.nan if r is None else float(r.backflow_fraction)
-        why = "run missing" if r is None else _blocked(r) or (None if np.isfinite(bf) else "value missing")
+        why = "run missing" if r is None else blocked(r) or (None if np.isfinite(bf) else "value missing")
         o = OPEN if why else FOR if bf >= BACKFLOW_PRESENT else AGAINST if bf < BACKFLOW_ABSENT else OPEN
         parts.append((o, f"Wo={Wo:g}: backflow(100)={bf:.3g} [{why or WORD.get(o, 'between thresholds')}]",
                       [] if r is None else [r]))
-    return _finish(parts)
+    return finish(parts)
 
 
 MEAN = ["D", "Wo", "mean_u_star"]
@@ -375,15 +255,15 @@ def evaluate(df, paired=None):
 
     Returns a DataFrame with columns claim, statement, rule, verdict, deciding, comparisons. A claim whose
     columns or runs are missing is "unresolved" and its `deciding` says what is missing (comparisons: empty).
-    `comparisons` holds the data behind `deciding` (`_finish`): what decided, and which runs would decide
+    `comparisons` holds the data behind `deciding` (`finish`): what decided, and which runs would decide
     what is open, are read from it, never from the text."""
-    t, rows = _prepare(df), []
-    token = _PAIRED.set(paired)
+    t, rows = prepare(df), []
+    token = PAIRED.set(paired)
     try:
         for cid, statement, rule, needs, fn in _claims():
             rows.append(_one(df, t, cid, statement, rule, needs, fn))
     finally:
-        _PAIRED.reset(token)
+        PAIRED.reset(token)
     return pd.DataFrame(rows, columns=["claim", "statement", "rule", "verdict", "deciding", "comparisons"])
 
 
@@ -393,10 +273,10 @@ def _one(df, t, cid, statement, rule, needs, fn):
     try:
         if miss:
             raise Missing("missing column " + ", ".join(miss))
-        verdict, deciding, comps = fn(t)
+        v, deciding, comps = fn(t)
     except Missing as exc:
-        verdict, deciding, comps = UNRESOLVED, str(exc), []
-    return {"claim": cid, "statement": statement, "rule": rule, "verdict": verdict, "deciding": deciding,
+        v, deciding, comps = UNRESOLVED, str(exc), []
+    return {"claim": cid, "statement": statement, "rule": rule, "verdict": v, "deciding": deciding,
             "comparisons": comps}
 
 

@@ -159,6 +159,7 @@ rule resolved_table:
                 "verdicts/tier_report.py",
                 "verdicts/tiers.py",
                 "verdicts/claims.py",
+                "verdicts/outcomes.py",
                 "verification/uncertainty.py",
                 "study/tier_runs.py",
             )
