@@ -3,12 +3,15 @@ heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N
 
     python -m analysis.peers.ciona_compare --c-dir DIR --n N (--heartpump-run RUN.nc | --run-heartpump) --out OUTDIR
                                      [--beats 2]
-    python -m analysis.peers.ciona_compare mirror --n N [--beats 2] [--D 100] [--variant NAME] --out mirror_nN.yaml
+    python -m analysis.peers.ciona_compare mirror --n N [--beats 2] [--D 100] [--variant NAME] [--frames-per-beat 50]
+                                                          --out mirror_nN.yaml
                                                                          # the raw solver config
     python -m analysis.peers.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
     python -m analysis.peers.ciona_compare study --n N --run D:LABEL=PATH [--run ...] --out OUTDIR
                                                   # many beats and D: per beat, settled, attribution (ciona_study.py)
     python -m analysis.peers.ciona_compare calibrate RUN.nc [...]   # the deep-occlusion front's depth
+    python -m analysis.peers.ciona_compare startup --window 0.1 --run N:LABEL=PATH [...] --out OUTDIR
+                                                  # the first frames across N: the passive neck (ciona_startup.py)
 
 Writes OUTDIR/ciona_compare_n{N}.md (one row per quantity, both codes side by side), .json (every scalar and
 the U*(t), occlusion and area series of both), ciona_ustar_n{N}.csv and ciona_overlay_n{N}.png (U*(t) of both).
@@ -174,6 +177,14 @@ def combine(paths, out=None):
     return 0
 
 
+def frame_steps(per_beat):
+    """Steps between frames for `per_beat` frames a beat; BadInput unless it divides the C's steps a beat."""
+    if per_beat < 1 or cm.STEPS_PER_BEAT % per_beat:
+        raise BadInput(f"--frames-per-beat {per_beat}: it must divide the C's {cm.STEPS_PER_BEAT} steps a beat "
+                       "(for example 50, 250 or 750)")
+    return cm.STEPS_PER_BEAT // per_beat
+
+
 def parser():
     p = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -207,6 +218,15 @@ def main(argv=None):
             os.makedirs(a.out, exist_ok=True)
             print(study(a.run, a.n, a.out))
             return 0
+        if argv[:1] == ["startup"]:
+            from analysis.peers.ciona_startup import startup
+            q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare startup")
+            q.add_argument("--run", action="append", required=True, help="N:LABEL=PATH (analysis/peers/ciona_startup.py)")
+            q.add_argument("--window", type=float, default=0.1, help="the first beats compared (default 0.1)")
+            q.add_argument("--out", required=True)
+            a = q.parse_args(argv[1:])
+            print(startup(a.run, a.window, a.out))
+            return 0
         if argv[:1] == ["calibrate"]:
             from analysis.peers.ciona_study import calibrate
             q = argparse.ArgumentParser(prog="python -m analysis.peers.ciona_compare calibrate")
@@ -220,11 +240,15 @@ def main(argv=None):
             q.add_argument("--D", type=float, default=cm.D_FHN, help="FHN diffusivity (the C's DFH; default 100)")
             q.add_argument("--variant", choices=list(cm.VARIANTS),
                            help="mirror one more difference of the C code (ciona_model.VARIANTS)")
+            q.add_argument("--frames-per-beat", type=int, default=cm.STEPS_PER_BEAT // FRAME_STEPS,
+                           help="fields and markers this many times a beat (default 50, the C's with the edit; "
+                                "it must divide the C's 131250 steps a beat)")
             q.add_argument("--out", required=True)
             a = q.parse_args(argv[1:])
+            fs = frame_steps(a.frames_per_beat)
             import yaml
             with open(a.out, "w") as fh:
-                yaml.safe_dump(cm.mirror_config(a.n, a.beats, FRAME_STEPS, a.variant, a.D), fh, sort_keys=False)
+                yaml.safe_dump(cm.mirror_config(a.n, a.beats, fs, a.variant, a.D), fh, sort_keys=False)
             return 0
         args = parser().parse_args(argv)
         if not (args.c_dir or args.heartpump_run or args.run_heartpump):

@@ -1,0 +1,70 @@
+"""analysis.peers.ciona_startup: both codes' first frames over one window, and the order at which the passive neck's
+difference shrinks with N."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from analysis.peers import ciona_compare as cc
+from analysis.peers import ciona_startup as su
+from analysis.peers.ciona_read import BadInput, Frames
+
+
+def frames(t_beats, f=0.5):
+    K = len(t_beats)
+    P = np.zeros((K, 4, 2))
+    return Frames("heartpump", np.asarray(t_beats) / f, np.zeros((K, 3, 3)), 1.0, P, P, P[:, :2], P[:, :2],
+                  (0.0, 1.0), 1.0, f, 0.01, {})
+
+
+def test_the_order_of_a_difference_that_shrinks_as_a_power_of_the_grid_is_recovered():
+    ns = [128, 192, 288]
+    assert su.orders(ns, [-3.0 * n ** -1.5 for n in ns]) == pytest.approx([1.5, 1.5])
+    assert su.orders(ns, [2.0 * n ** -0.7 for n in ns]) == pytest.approx([0.7, 0.7])
+    # a difference that changes sign, or vanishes, has no order
+    p = su.orders(ns, [0.01, -0.004, 0.0])
+    assert all(math.isnan(x) for x in p)
+
+
+def test_the_window_keeps_the_frames_up_to_its_end_and_refuses_a_run_that_stops_short():
+    fr = frames(np.arange(0, 0.3001, 0.02))
+    fr.fhn = (np.arange(0, 0.3001, 0.004) / fr.f, np.zeros(2), np.zeros((76, 2)))
+    w = su.window(fr, 0.1)
+    assert w.t * w.f == pytest.approx([0, 0.02, 0.04, 0.06, 0.08, 0.1])
+    assert w.outer.shape[0] == w.along.shape[0] == w.flex_inner.shape[0] == 6
+    assert (w.fhn[0] * w.f).max() == pytest.approx(0.1) and w.fhn[2].shape[0] == 26
+    assert len(fr.t) == 16                                            # the run itself is untouched
+    # a frame a round-off past the end belongs to the window
+    assert len(su.window(frames([0, 0.05, 0.1 + 1e-9, 0.15]), 0.1).t) == 3
+    with pytest.raises(BadInput, match="short of the window"):
+        su.window(frames([0, 0.02, 0.04]), 0.1)
+
+
+@pytest.mark.parametrize("text, needle", [("128C=x", "expected N:LABEL=PATH"), ("x:C=a", "expected N:LABEL=PATH"),
+                                          ("128:F=a", "label 'F'"), ("8:C=a", "N >= 16")])
+def test_bad_run_entries_are_refused_naming_them(text, needle):
+    with pytest.raises(BadInput, match=needle):
+        su.parse_entry(text)
+
+
+def test_the_table_gives_mirror_minus_c_per_n_and_the_neck_gap_order():
+    def m(g, s):
+        return {"neck_gap": g, "neck_s": s, "neck_t": 0.02, "front_gap_reach": 0.8, "front_deep_reach": 0.25,
+                "peak_occlusion": 0.74, "frames_per_beat": 250.0}
+    rows = {n: {"C": m(0.90, 0.70), "mirror": m(0.90 - 4.0 * n ** -1.0, 0.78)} for n in (128, 256)}
+    text, d = su.markdown(rows, 0.1)
+    assert d["N"] == [128, 256] and d["neck_gap"] == pytest.approx([-4 / 128, -4 / 256])
+    assert d["neck_s"] == pytest.approx([0.08, 0.08])
+    assert "| 128 | -0.031 | +0.080 |" in text and "| order 128→256 | 1.00 |" in text
+
+
+def test_the_mirror_takes_a_frame_interval_that_divides_the_c_steps_and_refuses_others(tmp_path):
+    out = tmp_path / "m.yaml"
+    assert cc.main(["mirror", "--n", "64", "--beats", "0.1", "--frames-per-beat", "250", "--out", str(out)]) == 0
+    cfg = yaml.safe_load(out.read_text())
+    assert cfg["output"]["fields_every"] == cfg["output"]["markers_every"] == 525
+    assert cc.main(["mirror", "--n", "64", "--frames-per-beat", "400", "--out", str(out)]) == 2
+    with pytest.raises(BadInput, match="must divide"):
+        cc.frame_steps(400)
+    assert cc.frame_steps(50) == cc.FRAME_STEPS
