@@ -1,6 +1,7 @@
 """analysis/ciona_compare: the C-format parser on a synthetic run directory, the section U* on analytic
 fields, occlusion, area and front on synthetic markers with known answers, and the refusals (exit 2)."""
 import json
+import os
 
 import numpy as np
 import pytest
@@ -185,7 +186,7 @@ def test_elapsed_seconds_of_time_logs(tmp_path):
     assert elapsed_seconds(str(p)) is None
 
 
-def hp_run(path, u_top=1e-3, frames=3, shear=0.0):
+def hp_run(path, u_top=1e-3, frames=3, shear=0.0, offset=(0.0, 0.0)):
     """A synthetic heartpump run file of the mirror's geometry (N = 64: walls from racetrack_geometry, the
     along-tube velocity −u_top everywhere, or −u_top (1 + shear (y − y_top)/d) across the tube, frames at the
     C's frame interval)."""
@@ -199,8 +200,10 @@ def hp_run(path, u_top=1e-3, frames=3, shear=0.0):
                         geo.inner[geo.inner_flex]])
     group = (["rigid_outer"] * int((~geo.outer_flex).sum()) + ["flexible_outer"] * int(geo.outer_flex.sum())
              + ["rigid_inner"] * int((~geo.inner_flex).sum()) + ["flexible_inner"] * int(geo.inner_flex.sum()))
+    P = P + np.asarray(offset) * h                           # grid.offset moves every point by offset h
     t = np.arange(frames) / (50 * cm.FREQUENCY)
-    cfg = {"grid": {"n": N, "length": L, "layout": "collocated"}, "scene": {**sc, "type": "racetrack"}}
+    cfg = {"grid": {"n": N, "length": L, "layout": "collocated", "offset": list(offset)},
+           "scene": {**sc, "type": "racetrack"}}
     y_top = float(geo.section[:, 1].mean())                  # the top straight's centre line
     u_y = -u_top * (1 + shear * (np.arange(N) * h - y_top) / cm.DIAMETER)                  # node y_j = j h
     ds = xr.Dataset({"velocity_x": (("field_time", "y", "x"), np.broadcast_to(u_y[None, :, None], (frames, N, N))),
@@ -311,3 +314,17 @@ def test_each_mirror_variant_changes_only_its_own_keys_and_all_changes_every_one
     assert {k for k in d10 if d10[k] != base[k]} == {"scene.D"}
     with pytest.raises(ValueError, match="mirror variant 'rk4'"):
         cm.mirror_config(128, 2, 2625, "rk4")
+
+
+def test_a_run_shifted_against_the_grid_has_the_same_stations():
+    """grid.offset moves the walls by offset h: the reader's straight moves with them, so every station keeps its
+    fraction of the straight (without the shift in the straight's start they would all move by 0.5 h/L)."""
+    import tempfile
+    from analysis.peers.ciona_measures import station_fraction
+    from analysis.peers.ciona_read import read_heartpump
+    with tempfile.TemporaryDirectory() as d:
+        a = read_heartpump(str(hp_run(os.path.join(d, "a.nc"))))
+        b = read_heartpump(str(hp_run(os.path.join(d, "b.nc"), offset=(0.5, 0.25))))
+    sa, sb = (station_fraction(f.flex_outer[0], f.straight) for f in (a, b))
+    assert np.abs(sb - sa).max() < 1e-12
+    assert b.flex_outer[0, 0, 0] - a.flex_outer[0, 0, 0] == pytest.approx(0.5 * cm.BOX / N, rel=1e-9)

@@ -64,6 +64,9 @@ def test_the_mirror_takes_a_frame_interval_that_divides_the_c_steps_and_refuses_
     assert cc.main(["mirror", "--n", "64", "--beats", "0.1", "--frames-per-beat", "250", "--out", str(out)]) == 0
     cfg = yaml.safe_load(out.read_text())
     assert cfg["output"]["fields_every"] == cfg["output"]["markers_every"] == 525
+    assert "offset" not in cfg["grid"]                                 # the default: no key, the run unchanged
+    assert cc.main(["mirror", "--n", "64", "--offset", "0.5", "0.25", "--out", str(out)]) == 0
+    assert yaml.safe_load(out.read_text())["grid"]["offset"] == [0.5, 0.25]
     assert cc.main(["mirror", "--n", "64", "--frames-per-beat", "400", "--out", str(out)]) == 2
     with pytest.raises(BadInput, match="must divide"):
         cc.frame_steps(400)

@@ -160,7 +160,8 @@ def read_heartpump(path):
         P = np.stack([ds.X.values, ds.Y.values], -1)
         g = ds.group.values.astype(str)
         pick = lambda *names: P[:, np.isin(g, names)]                                          # noqa: E731
-        a0 = 0.5 * cfg["grid"]["length"] - 0.5 * sc["straight_length"]
+        shift = [float(o) * h for o in cfg["grid"].get("offset", (0.0, 0.0))]   # grid.offset: walls moved by it
+        a0 = 0.5 * cfg["grid"]["length"] - 0.5 * sc["straight_length"] + shift[0]
         attrs = ds.attrs
         wall = float(attrs["wall_time_s"]) + float(attrs.get("startup_s", 0.0))
         timing = {"wall_s": wall, "steps": int(attrs["steps"]), "ms_per_step": 1e3 * wall / int(attrs["steps"]),
