@@ -42,21 +42,55 @@ def test_the_window_keeps_the_frames_up_to_its_end_and_refuses_a_run_that_stops_
 
 
 @pytest.mark.parametrize("text, needle", [("128C=x", "expected N:LABEL=PATH"), ("x:C=a", "expected N:LABEL=PATH"),
-                                          ("128:F=a", "label 'F'"), ("8:C=a", "N >= 16")])
+                                          ("128:F=a", "label 'F'"), ("128:C@1=a", "tagged"),
+                                          ("128:mirror@=a", "tagged"), ("8:C=a", "N >= 16")])
 def test_bad_run_entries_are_refused_naming_them(text, needle):
     with pytest.raises(BadInput, match=needle):
         su.parse_entry(text)
+    assert su.parse_entry("128:mirror@0.5,0=m.nc") == (128, "mirror@0.5,0", "m.nc")
 
 
-def test_the_table_gives_mirror_minus_c_per_n_and_the_neck_gap_order():
-    def m(g, s):
-        return {"neck_gap": g, "neck_s": s, "neck_t": 0.02, "front_gap_reach": 0.8, "front_deep_reach": 0.25,
-                "peak_occlusion": 0.74, "frames_per_beat": 250.0}
-    rows = {n: {"C": m(0.90, 0.70), "mirror": m(0.90 - 4.0 * n ** -1.0, 0.78)} for n in (128, 256)}
-    text, d = su.markdown(rows, 0.1)
-    assert d["N"] == [128, 256] and d["neck_gap"] == pytest.approx([-4 / 128, -4 / 256])
-    assert d["neck_s"] == pytest.approx([0.08, 0.08])
-    assert "| 128 | -0.031 | +0.080 |" in text and "| order 128→256 | 1.00 |" in text
+def field(t, g):
+    return {"t_field": list(t), "gap_field": np.asarray(g).tolist()}
+
+
+def test_the_wall_difference_is_the_rms_and_max_over_stations_and_frames_after_the_start():
+    t = np.arange(0, 0.1001, 0.004)
+    ga = 1 - 0.1 * np.sin(np.outer(t, su.STATIONS) * 30)
+    gb = ga + 0.01 * np.where(su.STATIONS > 0.5, 1.0, -1.0)[None, :]
+    gb[0] += 5.0                                     # t = 0 is the same initial wall in both: left out
+    rms, mx = su.wall_difference(field(t, ga), field(t, gb))
+    assert rms == pytest.approx(0.01) and mx == pytest.approx(0.01)
+    # b's frames a little later than a's (the C's come one step after the mirror's): interpolated in time
+    rms, _ = su.wall_difference(field(t, ga), field(t + 1e-4, ga))
+    assert 0 < rms < 1e-3
+
+
+def m(neck, u=(), shift=0.0):
+    t = np.arange(0, 0.1001, 0.004)
+    return {"neck_gap": neck, "neck_s": 0.7, "neck_t": 0.02, "front_gap_reach": 0.8, "front_deep_reach": 0.25,
+            "peak_occlusion": 0.74, "frames_per_beat": 250.0, "mean_u_star_beat": list(u),
+            **field(t, np.full((t.size, su.STATIONS.size), 0.9 + shift))}
+
+
+def test_the_table_gives_each_run_against_the_c_the_mirror_spread_and_the_neck_order():
+    rows = {n: {"C": m(0.90), "mirror": m(0.90 - 4.0 / n, shift=0.02), "mirror@0.5,0": m(0.87 - 4.0 / n),
+                "mirror@0,0.5": m(0.91 - 4.0 / n, shift=0.06)} for n in (128, 256)}
+    text, nums = su.markdown(rows, 0.1)
+    d = nums["vs_c"]["128:mirror"]
+    assert d["neck_gap"] == pytest.approx(-4 / 128) and d["wall RMS"] == pytest.approx(0.02)
+    assert nums["spread"]["128"]["neck_gap"] == pytest.approx(0.04)
+    assert nums["spread"]["128"]["wall RMS vs mirror"] == pytest.approx(0.04)     # the largest copy's
+    assert nums["spread"]["128"]["runs"] == 3
+    assert nums["neck_order"] == pytest.approx([1.0])
+    assert "| 128 | mirror | -0.031 |" in text and "128→256: 1.00" in text
+
+
+def test_beat_means_enter_the_table_when_the_window_holds_whole_beats():
+    rows = {128: {"C": m(0.9, u=(2.0, 0.9)), "mirror": m(0.88, u=(2.2, 0.95))}}
+    text, nums = su.markdown(rows, 2)
+    assert nums["vs_c"]["128:mirror"]["U* beat 2"] == pytest.approx(0.05)
+    assert "U* beat 1" in text and "+0.200" in text
 
 
 def test_the_mirror_takes_a_frame_interval_that_divides_the_c_steps_and_refuses_others(tmp_path):
