@@ -74,7 +74,7 @@ def m(neck, u=(), shift=0.0):
 
 
 def test_the_table_gives_each_run_against_the_c_the_mirror_spread_and_the_neck_order():
-    rows = {n: {"C": m(0.90), "mirror": m(0.90 - 4.0 / n, shift=0.02), "mirror@0.5,0": m(0.87 - 4.0 / n),
+    rows = {n: {"C": m(0.90), "mirror": m(0.90 - 4.0 / n, shift=0.02 * (n == 128)), "mirror@0.5,0": m(0.87 - 4.0 / n),
                 "mirror@0,0.5": m(0.91 - 4.0 / n, shift=0.06)} for n in (128, 256)}
     text, nums = su.markdown(rows, 0.1)
     d = nums["vs_c"]["128:mirror"]
@@ -83,6 +83,8 @@ def test_the_table_gives_each_run_against_the_c_the_mirror_spread_and_the_neck_o
     assert nums["spread"]["128"]["wall RMS vs mirror"] == pytest.approx(0.04)     # the largest copy's
     assert nums["spread"]["128"]["runs"] == 3
     assert nums["neck_order"] == pytest.approx([1.0])
+    assert nums["own_grid_change"]["128:mirror"][0] == pytest.approx(0.02)      # its wall 0.02 off the N = 256 one
+    assert nums["own_grid_change"]["128:C"][0] == pytest.approx(0.0)
     assert "| 128 | mirror | -0.031 |" in text and "128→256: 1.00" in text
 
 

@@ -18,6 +18,7 @@ the straight in every frame. Writes OUTDIR/ciona_startup.md and .json with, per 
   |Δ gap|/d, the frame at t = 0 left out);
 * the mirror's sub-grid spread: the range of each measure over the mirror and its tagged copies, and their
   walls' largest RMS difference from the untagged mirror; beside it the C − mirror difference it is to be read against;
+* each code's own grid change: its wall's RMS difference from its run at the largest N;
 * the order at which the mirror − C neck difference shrinks between successive N (where of one sign)."""
 import dataclasses
 import json
@@ -186,6 +187,15 @@ def markdown(rows, beats):
             if d:
                 out.append(f"| {n} | \\|mirror − C\\| | " + " | ".join(_f(abs(d[k]), "{:.3f}") for k in names)
                            + f" | {_f(d['wall RMS'], '{:.3f}')} |")
+    top = max(rows)
+    own = {(n, lab): wall_difference(rows[top][lab], rows[n][lab]) for n in sorted(rows) if n != top
+           for lab in (C, MIRROR) if lab in rows[n] and lab in rows[top]}
+    if own:
+        out += ["", f"Each code against itself at N = {top} (its grid change; wall RMS and max |Δ gap|/d):", "",
+                "| N | code | wall RMS | wall max |", "|---|---|---|---|"]
+        for (n, lab), (r, mx) in own.items():
+            out.append(f"| {n} | {lab} | {_f(r, '{:.3f}')} | {_f(mx, '{:.3f}')} |")
+    nums["own_grid_change"] = {f"{n}:{lab}": v for (n, lab), v in own.items()}
     both = [n for n in sorted(rows) if f"{n}:{MIRROR}" in nums["vs_c"]]
     neck = [nums["vs_c"][f"{n}:{MIRROR}"]["neck_gap"] for n in both]
     p = orders(both, neck) if len(both) > 1 else []
