@@ -107,3 +107,33 @@ def test_the_mirror_takes_a_frame_interval_that_divides_the_c_steps_and_refuses_
     with pytest.raises(BadInput, match="must divide"):
         cc.frame_steps(400)
     assert cc.frame_steps(50) == cc.FRAME_STEPS
+
+
+@pytest.mark.parametrize("n", [128, 192, 256])
+def test_the_c_grid_offset_puts_the_mirror_walls_on_the_c_sub_grid_position(n):
+    """The C's bottom straight starts at (corner, corner); with c_grid_offset the mirror's outer flexible wall
+    starts there too, up to whole cells (an exact symmetry of the periodic grid); without it, at n = 256, its
+    points sit a quarter cell off along the tube."""
+    from analysis.peers import ciona_model as cm
+    from solver.scenes.racetrack_geometry import Geometry
+    lay, sc = cm.Layout(n), cm.mirror_scene(n)
+
+    def phases(offset):
+        geo = Geometry(cm.BOX, sc["diameter"], sc["inner_radius"], sc["straight_length"], sc["straight_length"],
+                       sc["pericardium_offset"], 0.5 * lay.h, full=True, shift=tuple(o * lay.h for o in offset))
+        P = geo.outer[geo.outer_flex]
+        a0, c0 = geo.x_flex[0], P[:, 1].mean()
+        frac = lambda x: abs((x - lay.corner) / lay.h - round((x - lay.corner) / lay.h))   # noqa: E731
+        return frac(a0), frac(c0), np.ptp(P[:, 1])
+
+    a, c, flat = phases(cm.c_grid_offset(n))
+    assert a < 1e-9 and c < 1e-9 and flat < 1e-12
+    if n == 256:
+        assert phases((0.0, 0.0))[0] == pytest.approx(0.25, abs=1e-9)
+
+
+def test_the_mirror_on_the_c_grid_writes_that_offset(tmp_path):
+    from analysis.peers import ciona_model as cm
+    out = tmp_path / "m.yaml"
+    assert cc.main(["mirror", "--n", "256", "--beats", "0.1", "--c-grid", "--out", str(out)]) == 0
+    assert yaml.safe_load(out.read_text())["grid"]["offset"] == cm.c_grid_offset(256) == [0.25, -0.04]

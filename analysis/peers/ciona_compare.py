@@ -4,7 +4,7 @@ heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N
     python -m analysis.peers.ciona_compare --c-dir DIR --n N (--heartpump-run RUN.nc | --run-heartpump) --out OUTDIR
                                      [--beats 2]
     python -m analysis.peers.ciona_compare mirror --n N [--beats 2] [--D 100] [--variant NAME] [--frames-per-beat 50]
-                                                          [--offset OX OY]
+                                                          [--offset OX OY | --c-grid]
                                                           --out mirror_nN.yaml
                                                                          # the raw solver config
     python -m analysis.peers.ciona_compare combine OUTDIR/ciona_compare_n*.json [--out FILE.md]
@@ -244,14 +244,18 @@ def main(argv=None):
             q.add_argument("--frames-per-beat", type=int, default=cm.STEPS_PER_BEAT // FRAME_STEPS,
                            help="fields and markers this many times a beat (default 50, the C's with the edit; "
                                 "it must divide the C's 131250 steps a beat)")
-            q.add_argument("--offset", type=float, nargs=2, default=(0.0, 0.0), metavar=("OX", "OY"),
+            g = q.add_mutually_exclusive_group()
+            g.add_argument("--offset", type=float, nargs=2, default=(0.0, 0.0), metavar=("OX", "OY"),
                            help="the walls shifted against the grid by this many cells (grid.offset; default 0 0)")
+            g.add_argument("--c-grid", action="store_true",
+                           help="the walls on the C's own sub-grid position (ciona_model.c_grid_offset)")
             q.add_argument("--out", required=True)
             a = q.parse_args(argv[1:])
             fs = frame_steps(a.frames_per_beat)
             cfg = cm.mirror_config(a.n, a.beats, fs, a.variant, a.D)
-            if any(a.offset):
-                cfg["grid"]["offset"] = [float(o) for o in a.offset]
+            off = cm.c_grid_offset(a.n) if a.c_grid else [float(o) for o in a.offset]
+            if any(off):
+                cfg["grid"]["offset"] = off
             import yaml
             with open(a.out, "w") as fh:
                 yaml.safe_dump(cfg, fh, sort_keys=False)
