@@ -137,3 +137,10 @@ def test_the_mirror_on_the_c_grid_writes_that_offset(tmp_path):
     out = tmp_path / "m.yaml"
     assert cc.main(["mirror", "--n", "256", "--beats", "0.1", "--c-grid", "--out", str(out)]) == 0
     assert yaml.safe_load(out.read_text())["grid"]["offset"] == cm.c_grid_offset(256) == [0.25, -0.04]
+
+
+def test_without_a_c_run_the_table_has_no_comparison_with_it_but_the_spread():
+    rows = {128: {"mirror": m(0.88, u=(0.08, 0.86)), "mirror@0.5,0": m(0.88, u=(0.03, 0.82))}}
+    text, nums = su.markdown(rows, 2)
+    assert "− the C" not in text and nums["vs_c"] == {}
+    assert nums["spread"]["128"]["U* beat 2"] == pytest.approx(0.04)

@@ -158,10 +158,11 @@ def markdown(rows, beats):
             out.append(f"| {n} | {lab} | {_f(rows[n][lab]['frames_per_beat'], '{:.0f}')} | "
                        + " | ".join(_f(q[k], fmt.get(k, "{:.3f}" if "beat" not in k else "{:+.3f}")) for k in names)
                        + " |")
-    out += ["", f"Each run − the C (wall: |Δ gap|/d over {len(STATIONS)} stations and every frame after t = 0; "
-            f"reach: the {GAP_FRONT:g} d and {GAP_DEEP:g} d fronts'):", "",
-            "| N | run | " + " | ".join(names) + " | wall RMS | wall max |", "|---|---|" + "---|" * (len(names) + 2)]
     nums = {"vs_c": {}, "spread": {}}
+    if any(C in r and len(r) > 1 for r in rows.values()):
+        out += ["", f"Each run − the C (wall: |Δ gap|/d over {len(STATIONS)} stations and every frame after t = 0; "
+                f"reach: the {GAP_FRONT:g} d and {GAP_DEEP:g} d fronts'):", "",
+                "| N | run | " + " | ".join(names) + " | wall RMS | wall max |", "|---|---|" + "---|" * (len(names) + 2)]
     for n in sorted(rows):
         if C not in rows[n]:
             continue
