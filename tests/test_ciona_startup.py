@@ -144,3 +144,13 @@ def test_without_a_c_run_the_table_has_no_comparison_with_it_but_the_spread():
     text, nums = su.markdown(rows, 2)
     assert "− the C" not in text and nums["vs_c"] == {}
     assert nums["spread"]["128"]["U* beat 2"] == pytest.approx(0.04)
+
+
+def test_a_window_of_no_beats_and_a_run_twice_are_refused(tmp_path, monkeypatch):
+    with pytest.raises(BadInput, match="--window 0"):
+        su.startup(["128:C=x"], 0, str(tmp_path))
+    monkeypatch.setattr(su, "measure_window", lambda label, path, n, beats: m(0.9))
+    with pytest.raises(BadInput, match="a second mirror run at N = 128"):
+        su.startup(["128:mirror=a.nc", "128:mirror=b.nc"], 0.1, str(tmp_path))
+    su.startup(["128:C=a", "128:mirror=b.nc"], 0.1, str(tmp_path))
+    assert "| 128 | mirror |" in (tmp_path / "ciona_startup.md").read_text()
