@@ -12,7 +12,7 @@ heartpump's mirror of it (analysis/ciona_model.mirror_config) at one grid size N
                                                   # many beats and D: per beat, settled, attribution (ciona_study.py)
     python -m analysis.peers.ciona_compare calibrate RUN.nc [...]   # the deep-occlusion front's depth
     python -m analysis.peers.ciona_compare startup --window 0.1 --run N:LABEL=PATH [...] --out OUTDIR
-                                                  # the first frames across N: the passive neck (ciona_startup.py)
+                                                  # both codes over their first beats per N, and sub-grid copies (ciona_startup.py)
 
 Writes OUTDIR/ciona_compare_n{N}.md (one row per quantity, both codes side by side), .json (every scalar and
 the U*(t), occlusion and area series of both), ciona_ustar_n{N}.csv and ciona_overlay_n{N}.png (U*(t) of both).

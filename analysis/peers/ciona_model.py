@@ -98,7 +98,7 @@ def c_grid_offset(n):
     """grid.offset (cells, each in [-0.5, 0.5]) that puts the mirror's walls on the C's sub-grid position at grid
     size n: the C starts its bottom straight's outer wall at (corner, corner), heartpump centres the racetrack in
     the box, so the two differ by a fraction of a cell (along the tube 0 or ½ cell at n = 128 and 192, which the
-    walls' spacing ½ h nearly repeats, but ¼ cell at n = 256; across it ½ or more). A whole cell is an exact
+    walls' spacing ½ h nearly repeats, but ¼ cell at n = 256; across it 0.04–0.5 cell). A whole cell is an exact
     symmetry of the periodic grid, so only the fraction matters."""
     lay = Layout(n)
     a_mirror = 0.5 * BOX - 0.5 * lay.straight_length       # the centred straight's start
