@@ -29,7 +29,7 @@ import numpy as np
 
 from analysis.peers.ciona_measures import GAP_DEEP, GAP_FRONT, gaps, measures, station_fraction
 from analysis.peers.ciona_read import BadInput, read_c, read_heartpump
-from analysis.peers.ciona_study import C, MIRROR, ORDER
+from analysis.peers.ciona_study import C, MIRROR, ORDER, split_entry
 
 TOL = 1e-6          # beats: a frame a summed clock puts a round-off past the window's end still belongs to it
 KEYS = ("neck_gap", "neck_s", "neck_t", "front_gap_reach", "front_deep_reach", "peak_occlusion")
@@ -39,12 +39,7 @@ STATIONS = np.linspace(0.02, 0.98, 97)      # the common stations (fractions of 
 def parse_entry(text):
     """'N:LABEL=PATH' -> (N, LABEL, PATH); LABEL is C, mirror or a variant, optionally tagged '@…' (an offset
     copy). BadInput naming the entry when it is not of that form."""
-    try:
-        head, path = text.split("=", 1)
-        n, label = head.split(":", 1)
-        N = int(n)
-    except ValueError:
-        raise BadInput(f"--run {text!r}: expected N:LABEL=PATH (for example 192:C=c_n192_D10_b0.1)") from None
+    N, label, path = split_entry(text, int, "N:LABEL=PATH (for example 192:C=c_n192_D10_b0.1)")
     base, tagged, tag = label.partition("@")
     if base not in ORDER or (tagged and (base == C or not tag)):
         raise BadInput(f"--run {text!r}: label {label!r} is not one of {', '.join(ORDER)}, or a mirror's tagged "

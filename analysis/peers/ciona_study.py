@@ -33,14 +33,19 @@ MEASURES_VERSION = 3        # bump when measures() gains or changes a key: older
 ORDER = [C, MIRROR] + [v for v in cm.VARIANTS if v != "all"] + ["all"]
 
 
-def parse_run(text):
-    """'D:LABEL=PATH' -> (D, LABEL, PATH); BadInput naming the entry when it is not of that form."""
+def split_entry(text, key, form):
+    """'KEY:LABEL=PATH' -> (key(KEY), LABEL, PATH); BadInput naming the entry and `form` (an example) otherwise."""
     try:
         head, path = text.split("=", 1)
-        d, label = head.split(":", 1)
-        D = float(d)
+        k, label = head.split(":", 1)
+        return key(k), label, path
     except ValueError:
-        raise BadInput(f"--run {text!r}: expected D:LABEL=PATH (for example 100:C=c_n128_D100_b8)") from None
+        raise BadInput(f"--run {text!r}: expected {form}") from None
+
+
+def parse_run(text):
+    """'D:LABEL=PATH' -> (D, LABEL, PATH); BadInput naming the entry when it is not of that form."""
+    D, label, path = split_entry(text, float, "D:LABEL=PATH (for example 100:C=c_n128_D100_b8)")
     if label not in ORDER:
         raise BadInput(f"--run {text!r}: label {label!r} is not one of {', '.join(ORDER)}")
     return D, label, path
